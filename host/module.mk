@@ -1,0 +1,38 @@
+# host: C++17 devices, scan session, calibration, compensation, files, the fringe command.
+
+HOST_PKGS := opencv4 eigen3 libcamera libgpiod libusb-1.0 libdrm
+HOST_PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags $(HOST_PKGS) 2>/dev/null)
+# OpenCV: only the modules we use (its .pc lists all of them).
+HOST_PKG_LIBS := -lopencv_imgcodecs -lopencv_imgproc -lopencv_core \
+	$(shell $(PKG_CONFIG) --libs libcamera libgpiod libusb-1.0 libdrm 2>/dev/null)
+CXXFLAGS_HOST += $(HOST_PKG_CFLAGS)
+
+HOST_SRCS := $(sort $(shell find host/src -name '*.cpp'))
+HOST_OBJS := $(HOST_SRCS:%.cpp=$(B)/%.o)
+HOST_A := $(B)/libfringe_host.a
+
+FRINGE_SRCS := $(sort $(wildcard host/apps/fringe/*.cpp))
+FRINGE_OBJS := $(FRINGE_SRCS:%.cpp=$(B)/%.o)
+FRINGE_BIN := $(B)/bin/fringe
+
+## host: the host library, the platforms and the fringe command
+host: $(FRINGE_BIN)
+
+$(B)/host/%.o: host/%.cpp
+	$(call say,CXX,$<)
+	@mkdir -p $(@D)
+	$(Q)$(CXX) $(CXXFLAGS_HOST) $(DEPFLAGS) -c $< -o $@
+
+$(HOST_A): $(HOST_OBJS)
+	$(call say,AR,$@)
+	$(Q)rm -f $@ && $(AR) rcs $@ $^
+
+# Link order: the command, the boards, the host, the core.
+HOST_LINK := $(PLATFORM_AS) $(HOST_A) $(LIB_A) $(HOST_PKG_LIBS) -lpthread
+
+$(FRINGE_BIN): $(FRINGE_OBJS) $(PLATFORM_AS) $(HOST_A) $(LIB_A)
+	$(call say,LD,$@)
+	@mkdir -p $(@D)
+	$(Q)$(CXX) $(LDFLAGS_SAN) -o $@ $(FRINGE_OBJS) $(HOST_LINK)
+
+-include $(HOST_OBJS:.o=.d) $(FRINGE_OBJS:.o=.d)

@@ -1,0 +1,104 @@
+#include "core/decoder.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <thread>
+
+namespace fringe {
+
+Status Decoder::init(const fringe_decode_config &cfg, unsigned threads)
+{
+	dec_ = std::make_unique<fringe_decoder>();
+	int r = fringe_decoder_init(dec_.get(), &cfg);
+	if (r < 0) {
+		dec_.reset();
+		return {r == FRINGE_ERR_INVAL ? Error::Usage : Error::Calibration,
+			std::string("decoder: ") + fringe_strerror(r)};
+	}
+	threads_ = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
+	threads_ = std::min(threads_, std::max(1u, dec_->lines));
+	work_size_ = fringe_decode_workspace_size(dec_.get());
+	work_.assign(threads_, std::vector<uint64_t>((work_size_ + 7) / 8));
+	return Status::ok();
+}
+
+Status Decoder::decode(const cv::Mat &img, DecodeResult &out, bool stages) const
+{
+	if (img.empty() || img.depth() != CV_8U || (img.channels() != 3 && img.channels() != 1))
+		return {Error::BadInput, "decode: frame must be 8-bit, 3-channel BGR (or grey)"};
+	fringe_image v{};
+	v.data = img.data;
+	v.width = static_cast<uint32_t>(img.cols);
+	v.height = static_cast<uint32_t>(img.rows);
+	v.stride = static_cast<uint32_t>(img.step[0]);
+	v.format = img.channels() == 3 ? FRINGE_FMT_BGR888 : FRINGE_FMT_GREY8;
+	return decode(v, out, stages);
+}
+
+Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) const
+{
+	if (!dec_)
+		return {Error::Internal, "decode: decoder not initialised"};
+	const fringe_decode_config &c = dec_->cfg;
+	if (img.width != c.width || img.height != c.height)
+		return {Error::BadInput, "decode: frame is " + std::to_string(img.width) + "x" + std::to_string(img.height) +
+						 ", calibration expects " + std::to_string(c.width) + "x" +
+						 std::to_string(c.height)};
+	const int h = static_cast<int>(c.height), w = static_cast<int>(c.width);
+	out.phase.create(h, w, CV_32SC1);
+	out.flags.create(h, w, CV_8UC1);
+	out.quality.create(h, w, CV_8UC1);
+	fringe_decode_out o{};
+	o.phase_q16 = reinterpret_cast<uint32_t *>(out.phase.data);
+	o.flags = out.flags.data;
+	o.quality = out.quality.data;
+	if (stages) {
+		out.code.create(h, w, CV_8UC1);
+		out.norm.create(h, w, CV_16UC1);
+		out.wrapped.create(h, w, CV_16UC1);
+		out.order.create(h, w, CV_16UC1);
+		o.code = out.code.data;
+		o.norm_q15 = reinterpret_cast<uint16_t *>(out.norm.data);
+		o.wrapped_turn16 = reinterpret_cast<uint16_t *>(out.wrapped.data);
+		o.order = reinterpret_cast<uint16_t *>(out.order.data);
+	}
+	const uint32_t lines = dec_->lines;
+	std::vector<int32_t> res(threads_, 0);
+	auto band = [&](unsigned t) {
+		uint32_t l0 = static_cast<uint32_t>(uint64_t(lines) * t / threads_);
+		uint32_t l1 = static_cast<uint32_t>(uint64_t(lines) * (t + 1) / threads_);
+		res[t] = fringe_decode_lines(dec_.get(), &img, l0, l1, work_[t].data(), work_size_, &o);
+	};
+	if (threads_ == 1) {
+		band(0);
+	} else {
+		std::vector<std::thread> pool;
+		for (unsigned t = 1; t < threads_; t++)
+			pool.emplace_back(band, t);
+		band(0);
+		for (auto &th : pool)
+			th.join();
+	}
+	out.valid = 0;
+	for (int32_t r : res) {
+		if (r < 0)
+			return {r == FRINGE_ERR_FORMAT ? Error::BadInput : Error::Internal,
+				std::string("decode: ") + fringe_strerror(r)};
+		out.valid += r;
+	}
+	return Status::ok();
+}
+
+cv::Mat phase_to_fringes(const cv::Mat &phase_q16)
+{
+	cv::Mat f(phase_q16.size(), CV_64FC1);
+	for (int y = 0; y < phase_q16.rows; y++) {
+		const uint32_t *p = phase_q16.ptr<uint32_t>(y);
+		double *q = f.ptr<double>(y);
+		for (int x = 0; x < phase_q16.cols; x++)
+			q[x] = p[x] == FRINGE_PHASE_INVALID ? std::numeric_limits<double>::quiet_NaN() : p[x] / 65536.0;
+	}
+	return f;
+}
+
+} // namespace fringe

@@ -1,0 +1,49 @@
+// Decoder: libfringe's frame decode for the host, on all cores in row bands.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/status.hpp"
+#include "fringe/fringe.h"
+
+namespace fringe {
+
+// Full-frame planes of one decode (see fringe/decode.h for each format).
+struct DecodeResult {
+	cv::Mat phase;    // CV_32SC1 holding uint32 absolute phase q16 (FRINGE_PHASE_INVALID where invalid)
+	cv::Mat flags;    // CV_8UC1, enum fringe_px_flag
+	cv::Mat quality;  // CV_8UC1, modulation U - L, DN
+	// Stage planes, filled only when asked for:
+	cv::Mat code;     // CV_8UC1 hue code
+	cv::Mat norm;     // CV_16UC1 normalised intensity, q15
+	cv::Mat wrapped;  // CV_16UC1 wrapped phase, turn16
+	cv::Mat order;    // CV_16UC1 fringe order
+	long valid = 0;   // number of valid pixels
+};
+
+class Decoder {
+public:
+	// cfg as for fringe_decoder_init (its pattern pointer must outlive the
+	// Decoder). threads = 0 uses every core.
+	Status init(const fringe_decode_config &cfg, unsigned threads = 0);
+	// img: CV_8UC3 in BGR order (OpenCV's convention) or CV_8UC1 in grey mode.
+	Status decode(const cv::Mat &img, DecodeResult &out, bool stages = false) const;
+	// A borrowed view (for example a camera frame).
+	Status decode(const fringe_image &img, DecodeResult &out, bool stages = false) const;
+	const fringe_decoder &state() const { return *dec_; }
+	unsigned threads() const { return threads_; }
+
+private:
+	std::unique_ptr<fringe_decoder> dec_;
+	unsigned threads_ = 1;
+	size_t work_size_ = 0;
+	mutable std::vector<std::vector<uint64_t>> work_; // one workspace per thread
+};
+
+// Absolute phase in fringes as double (NaN where invalid).
+cv::Mat phase_to_fringes(const cv::Mat &phase_q16);
+
+} // namespace fringe

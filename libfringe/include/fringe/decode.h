@@ -1,0 +1,153 @@
+/*
+ * Fringe analysis: one camera frame of De Bruijn colour-coded fringes to
+ * absolute phase, validity and quality (method.md section 3).
+ *
+ * A "line" is a run of pixels along the coding direction: a camera row when
+ * the fringes cross the rows (cfg.orientation == FRINGE_VERTICAL, the
+ * default), a camera column otherwise. Each line is decoded on its own:
+ *   HSV -> low-pass V -> extrema with hysteresis and sub-pixel location ->
+ *   extrema normalisation N -> demodulation phi = arccos(1 - 2N) (rising or
+ *   falling from the bounding extrema) -> fringe segmentation between troughs
+ *   -> colour vote per fringe -> whole-line consistent order decode ->
+ *   absolute phase.
+ *
+ * Use:
+ *   struct fringe_decode_config cfg = {0};   (set pattern, width, height, period)
+ *   struct fringe_decoder dec;
+ *   fringe_decoder_init(&dec, &cfg);
+ *   size_t ws = fringe_decode_workspace_size(&dec);   (per thread)
+ *   fringe_decode_lines(&dec, &img, 0, n_lines, work, ws, &out);
+ * The decoder is read-only after init and can be shared by threads; each
+ * thread passes its own workspace and its own line range (any split gives the
+ * same output as one call over all lines).
+ */
+#ifndef FRINGE_DECODE_H
+#define FRINGE_DECODE_H
+
+#include <stdbool.h>
+#include "fringe/common.h"
+#include "fringe/hsv.h"
+#include "fringe/pattern.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Demodulation of the normalised intensity N into the wrapped phase. */
+enum fringe_demod {
+	FRINGE_DEMOD_DEFAULT = 0, /* the library's best measured method (see src/demod.c) */
+	FRINGE_DEMOD_ACOS = 1,    /* the thesis: plain arccos(1 - 2N) everywhere */
+	FRINGE_DEMOD_EXTREMA = 2, /* arccos, but near an extremum the phase is interpolated from the
+				     extremum's known phase at its sub-pixel position */
+	FRINGE_DEMOD_LINEAR = 3   /* phase linear in position between the bounding extrema (gamma-immune on planes) */
+};
+
+enum fringe_mode {
+	FRINGE_MODE_COLOUR = 0, /* De Bruijn colour fringes: absolute phase */
+	FRINGE_MODE_GREY = 1    /* a plain sinusoidal fringe image: wrapped phase and quality only */
+};
+
+/* Entries of the optional wrapped-phase correction table. */
+#define FRINGE_PHASE_CORR_SIZE 256
+
+/* Decoder parameters; zero means default. */
+struct fringe_decode_config {
+	const struct fringe_pattern *pattern; /* required in colour mode; borrowed for the decoder's life */
+	uint32_t mode;          /* enum fringe_mode */
+	uint32_t width, height; /* required: camera frame size, px */
+	uint32_t orientation;   /* coding direction in the camera image (enum fringe_orientation) */
+	uint32_t period_q16;    /* required: fringe period seen by the camera, camera px, 16.16
+				   (measure it on the reference plane, fringe_estimate_period()) */
+	uint32_t demod;         /* enum fringe_demod */
+	uint32_t sigma_q16;     /* Gaussian low-pass sigma as a fraction of the period, 16.16;
+				   default 0.12 (method.md section 9); clamped so the kernel fits */
+	uint8_t prominence_u8;  /* hysteresis: an extremum must stand this far above/below its
+				   neighbours in filtered V (DN); default 8 */
+	uint8_t modulation_min; /* minimum U - L (DN) of a valid pixel; default 16 */
+	uint8_t saturation_max; /* a raw channel at or above this is saturated; default 254 */
+	uint8_t edge_guard;     /* fringes dropped on each side of an order jump (0 = default 1;
+				   set FRINGE_EDGE_GUARD_OFF for none) */
+	struct fringe_classify_config classify; /* hue centres; k defaults to the pattern's k */
+	const int16_t *phase_corr_turn16; /* optional: FRINGE_PHASE_CORR_SIZE entries, correction added
+					     to the wrapped phase, indexed by wrapped phase >> 8 and
+					     linearly interpolated; borrowed */
+};
+
+#define FRINGE_EDGE_GUARD_OFF 0xFF
+
+/* Per-pixel flags. */
+enum fringe_px_flag {
+	FRINGE_PX_VALID = 1 << 0,     /* phase (and height) can be trusted */
+	FRINGE_PX_DARK = 1 << 1,      /* modulation below modulation_min: shadow, dark surface */
+	FRINGE_PX_SATURATED = 1 << 2, /* a raw channel at saturation_max */
+	FRINGE_PX_NO_ORDER = 1 << 3,  /* fringe order could not be decoded consistently */
+	FRINGE_PX_EDGE = 1 << 4,      /* dropped beside an order jump (depth edge) or a partial fringe */
+	FRINGE_PX_RANGE = 1 << 5      /* height outside the height model's range (set by height.h) */
+};
+
+/* Absolute phase: fringes in 16.16, fringe order K in the high 16 bits and
+ * the wrapped phase (turn16, 0 at the trough that starts the fringe, 32768 at
+ * its peak) in the low 16; projector coding position = phase * P - 0.5. */
+#define FRINGE_PHASE_INVALID 0xFFFFFFFFu
+#define FRINGE_ORDER_UNKNOWN 0xFFFFu
+
+/* Output planes: each width * height elements, row-major in camera
+ * coordinates (whatever the orientation); only the lines decoded are
+ * written. Every pointer may be NULL if that plane is not wanted. */
+struct fringe_decode_out {
+	uint32_t *phase_q16;       /* absolute phase (colour mode), FRINGE_PHASE_INVALID where invalid */
+	uint8_t *flags;            /* enum fringe_px_flag */
+	uint8_t *quality;          /* modulation U - L of the bounding extrema, DN */
+	/* Stage planes, for reports and debugging: */
+	uint8_t *code;             /* hue code per pixel, FRINGE_CODE_UNKNOWN where unclassified */
+	uint16_t *norm_q15;        /* normalised intensity N */
+	uint16_t *wrapped_turn16;  /* wrapped phase phi */
+	uint16_t *order;           /* fringe order K, FRINGE_ORDER_UNKNOWN where undecoded */
+};
+
+/* Filter taps at most (the kernel covers +- 3 sigma). */
+#define FRINGE_MAX_TAPS 63
+
+/* Decoder state: private fields, filled by fringe_decoder_init(). */
+struct fringe_decoder {
+	struct fringe_decode_config cfg;
+	uint32_t line_len;                     /* pixels per line */
+	uint32_t lines;                        /* lines per frame */
+	uint32_t taps;                         /* odd kernel length */
+	uint16_t kernel_q15[FRINGE_MAX_TAPS];  /* Gaussian taps, sum 32768 */
+	uint32_t windows;                      /* k^n */
+	uint16_t window_pos[FRINGE_MAX_WINDOWS]; /* window code (base-k number) -> fringe index, or 0xFFFF */
+};
+
+/* Validates cfg and prepares dec. Returns 0, FRINGE_ERR_INVAL (a missing or
+ * absurd parameter), FRINGE_ERR_RANGE (pattern not decodable: k, n or a
+ * repeated window) or FRINGE_ERR_CORRUPT (fringe_pattern_check fails). */
+FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct fringe_decode_config *cfg);
+
+/* Bytes of workspace one thread needs for fringe_decode_lines(). */
+FRINGE_API size_t fringe_decode_workspace_size(const struct fringe_decoder *dec);
+
+/* Decodes lines [line0, line1) of img (which must match the configured size;
+ * RGB888 or BGR888, or GREY8 in grey mode). work must hold
+ * fringe_decode_workspace_size() bytes, aligned to 8. Returns the number of
+ * valid pixels written, or FRINGE_ERR_INVAL / FRINGE_ERR_NOMEM /
+ * FRINGE_ERR_FORMAT. A frame without fringes is not an error here: its
+ * pixels are flagged invalid and 0 is returned. */
+FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const struct fringe_image *img,
+				       uint32_t line0, uint32_t line1, void *work, size_t work_size,
+				       const struct fringe_decode_out *out);
+
+/* Estimates the fringe period along the coding direction (camera px, 16.16)
+ * from the spacing of the extrema of V over every line of img, as the median
+ * over lines. For the reference plane at calibration. Returns 0, or
+ * FRINGE_ERR_NOFRINGE when no line shows at least 4 fringes. work as for
+ * decoding: at least fringe_estimate_period_workspace_size(line length). */
+FRINGE_API size_t fringe_estimate_period_workspace_size(uint32_t line_len);
+FRINGE_API int fringe_estimate_period(const struct fringe_image *img, uint32_t orientation,
+				      void *work, size_t work_size, uint32_t *period_q16);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FRINGE_DECODE_H */

@@ -1,0 +1,68 @@
+# libfringe: the C99 core. Builds with a C compiler alone (no pkg-config, no C++).
+
+LIB_SRCS := $(sort $(wildcard libfringe/src/*.c))
+LIB_OBJS := $(LIB_SRCS:%.c=$(B)/%.o)
+LIB_A := $(B)/libfringe.a
+LIB_SO := $(B)/libfringe.so.$(VERSION)
+LIB_SONAME := libfringe.so.$(VER_MAJOR)
+LIB_HDRS := $(sort $(wildcard libfringe/include/fringe/*.h))
+
+## lib: libfringe alone (static libfringe.a and the versioned shared library)
+lib: $(LIB_A) $(LIB_SO) $(B)/libfringe.pc
+
+$(B)/libfringe/%.o: libfringe/%.c
+	$(call say,CC,$<)
+	@mkdir -p $(@D)
+	$(Q)$(CC) $(CFLAGS_LIB) $(DEPFLAGS) -c $< -o $@
+
+$(LIB_A): $(LIB_OBJS)
+	$(call say,AR,$@)
+	$(Q)rm -f $@ && $(AR) rcs $@ $^
+
+$(LIB_SO): $(LIB_OBJS)
+	$(call say,LD,$@)
+	$(Q)$(CC) -shared -Wl,-soname,$(LIB_SONAME) $(LDFLAGS_SAN) -o $@ $^
+	$(Q)ln -sf $(notdir $@) $(B)/$(LIB_SONAME) && ln -sf $(LIB_SONAME) $(B)/libfringe.so
+
+# Install layout (lz4 / kissfft convention). Nothing is written outside DESTDIR.
+PREFIX ?= /usr/local
+LIBDIR ?= $(PREFIX)/lib
+INCLUDEDIR ?= $(PREFIX)/include
+PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
+BINDIR ?= $(PREFIX)/bin
+
+$(B)/libfringe.pc: libfringe/libfringe.pc.in $(VERSION_H)
+	@mkdir -p $(@D)
+	$(Q)sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
+		-e 's|@VERSION@|$(VERSION)|' $< > $@
+
+## install: install the library, headers (include/fringe/), libfringe.pc and the fringe command under DESTDIR/PREFIX
+install: lib $(if $(CROSS_COMPILE),,$(FRINGE_BIN))
+	install -d $(DESTDIR)$(LIBDIR) $(DESTDIR)$(INCLUDEDIR)/fringe $(DESTDIR)$(PKGCONFIGDIR)
+	install -m 644 $(LIB_A) $(DESTDIR)$(LIBDIR)/
+	install -m 755 $(LIB_SO) $(DESTDIR)$(LIBDIR)/
+	ln -sf libfringe.so.$(VERSION) $(DESTDIR)$(LIBDIR)/$(LIB_SONAME)
+	ln -sf $(LIB_SONAME) $(DESTDIR)$(LIBDIR)/libfringe.so
+	install -m 644 $(LIB_HDRS) $(DESTDIR)$(INCLUDEDIR)/fringe/
+	install -m 644 $(B)/libfringe.pc $(DESTDIR)$(PKGCONFIGDIR)/
+	$(if $(CROSS_COMPILE),,install -d $(DESTDIR)$(BINDIR) && install -m 755 $(FRINGE_BIN) $(DESTDIR)$(BINDIR)/)
+
+## uninstall: remove what install wrote
+uninstall:
+	rm -f $(DESTDIR)$(LIBDIR)/libfringe.a $(DESTDIR)$(LIBDIR)/libfringe.so* $(DESTDIR)$(PKGCONFIGDIR)/libfringe.pc
+	rm -f $(addprefix $(DESTDIR)$(INCLUDEDIR)/fringe/,$(notdir $(LIB_HDRS))) $(DESTDIR)$(BINDIR)/fringe
+	-rmdir $(DESTDIR)$(INCLUDEDIR)/fringe 2>/dev/null
+
+# Generated tables: the generator is checked in; `make tables` regenerates
+# and fails if the checked-in file differs.
+TABLES_C := libfringe/src/tables.c
+$(B)/gen_tables: libfringe/tools/gen_tables.c
+	@mkdir -p $(@D)
+	$(Q)$(if $(CROSS_COMPILE),gcc,$(CC)) -std=c99 -O2 -Wall -o $@ $< -lm
+
+## tables: regenerate libfringe's const tables and check them against the checked-in copy
+tables: $(B)/gen_tables
+	$(Q)$(B)/gen_tables > $(B)/tables.c
+	$(Q)diff -u $(TABLES_C) $(B)/tables.c && echo "tables: $(TABLES_C) is up to date"
+
+-include $(LIB_OBJS:.o=.d)
