@@ -1,0 +1,69 @@
+// The fringe command: dispatches to the sub-commands (cmd_*.cpp), turns a
+// Status into a message on stderr and an exit code (README.md "Exit codes").
+// Exceptions stop here and nowhere else.
+#include <algorithm>
+#include <exception>
+#include <iostream>
+
+#include "cli.hpp"
+#include "fringe/fringe.h"
+
+using namespace fringe;
+
+static void usage()
+{
+	auto cmds = cli::registry();
+	std::sort(cmds.begin(), cmds.end(),
+		  [](const cli::Command &a, const cli::Command &b) { return std::string(a.name) < b.name; });
+	std::cout << "fringe " << FRINGE_VERSION_MAJOR << "." << FRINGE_VERSION_MINOR << "."
+		  << FRINGE_VERSION_PATCH
+		  << ": single-frame colour fringe 3D scanner\n\n"
+		     "usage: fringe <command> [options]    (fringe <command> --help for its options)\n\n"
+		     "commands:\n";
+	for (const auto &c : cmds)
+		std::cout << "  " << c.name << std::string(12 - std::min<size_t>(11, std::string(c.name).size()), ' ')
+			  << c.summary << "\n";
+	std::cout << "\noptions of every command: --json (summary on stdout), --quiet, --verbose, --help\n"
+		     "exit codes: 0 ok, 2 usage, 3 not found, 4 bad input, 5 no fringes, 6 calibration,\n"
+		     "            7 device, 8 timeout, 9 permission, 10 output, 70 internal error\n";
+}
+
+int main(int argc, char **argv)
+{
+	cli::Args args;
+	Status s = cli::parse(argc, argv, args);
+	if (!s) {
+		std::cerr << "fringe: " << s.message() << "\n";
+		return s.exit_code();
+	}
+	if (args.command.empty() || args.command == "help") {
+		usage();
+		return args.command.empty() && !args.help ? int(Error::Usage) : 0;
+	}
+	if (args.command == "version") {
+		std::cout << FRINGE_VERSION_MAJOR << "." << FRINGE_VERSION_MINOR << "." << FRINGE_VERSION_PATCH << " ("
+			  << fringe_simd_arch() << ")\n";
+		return 0;
+	}
+	for (const auto &c : cli::registry()) {
+		if (args.command != c.name)
+			continue;
+		if (args.help) {
+			std::cout << c.usage;
+			return 0;
+		}
+		try {
+			s = c.run(args);
+		} catch (const std::exception &e) {
+			std::cerr << "fringe " << c.name << ": internal error: " << e.what() << "\n";
+			return int(Error::Internal);
+		}
+		if (!s) {
+			std::cerr << "fringe " << c.name << ": error: " << s.message() << "\n";
+			return s.exit_code();
+		}
+		return 0;
+	}
+	std::cerr << "fringe: unknown command '" << args.command << "' (fringe --help lists them)\n";
+	return int(Error::Usage);
+}
