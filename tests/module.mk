@@ -93,3 +93,12 @@ test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-rea
 .PHONY: test-run check-nomalloc check-headers check-readme
 
 -include $(TEST_C_BINS:=.d) $(TEST_COMMON_C_OBJS:.o=.d) $(TEST_CXX_BINS:=.d) $(TEST_COMMON_CXX_OBJS:.o=.d)
+
+# --- valgrind: the core suites, unforked, leak-checked -------------------------
+## valgrind: run the core's Check suites under valgrind (memcheck, leaks are errors)
+valgrind: $(TEST_C_BINS)
+	$(Q)fail=0; for t in $(TEST_C_BINS); do echo "== valgrind $$t"; \
+		(cd tests && CK_FORK=no FRINGE_QUICK=1 valgrind -q --error-exitcode=99 --leak-check=full \
+			--errors-for-leak-kinds=definite ../$$t) || { echo "FAILED: valgrind $$t"; fail=1; }; done; \
+	[ $$fail = 0 ] && echo "valgrind: clean"
+.PHONY: valgrind
