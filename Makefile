@@ -14,9 +14,16 @@
 SHELL := /bin/bash
 
 CROSS_COMPILE ?=
+# Tools: CROSS_COMPILE prefixes the defaults; CC=clang and friends override them.
+ifeq ($(origin CC),default)
 CC := $(CROSS_COMPILE)gcc
+endif
+ifeq ($(origin CXX),default)
 CXX := $(CROSS_COMPILE)g++
+endif
+ifeq ($(origin AR),default)
 AR := $(CROSS_COMPILE)ar
+endif
 NM := $(CROSS_COMPILE)nm
 SIZE := $(CROSS_COMPILE)size
 PKG_CONFIG ?= pkg-config

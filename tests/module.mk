@@ -83,7 +83,7 @@ test:
 	$(Q)$(MAKE) --no-print-directory deps
 	$(Q)$(MAKE) --no-print-directory test-run
 
-test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-readme $(if $(CROSS_COMPILE),,$(FRINGE_BIN))
+test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-readme check-fuzz-corpus $(if $(CROSS_COMPILE),,$(FRINGE_BIN))
 	$(Q)fail=0; for t in $(TEST_C_BINS) $(TEST_CXX_BINS); do \
 		echo "== $$t"; (cd tests && $(EXEC) ../$$t) || { echo "FAILED: $$t"; fail=1; }; done; \
 	$(if $(CROSS_COMPILE),,for s in $(E2E_SCRIPTS); do echo "== $$s"; \
@@ -102,3 +102,46 @@ valgrind: $(TEST_C_BINS)
 			--errors-for-leak-kinds=definite ../$$t) || { echo "FAILED: valgrind $$t"; fail=1; }; done; \
 	[ $$fail = 0 ] && echo "valgrind: clean"
 .PHONY: valgrind
+
+# --- fuzzers (tests/fuzz/fuzz_<name>.c|cpp, corpus in tests/fuzz/corpus/<name>/) ----
+# In `make test` each target is linked with replay_main.c and runs its corpus;
+# `make fuzz` rebuilds everything with clang + libFuzzer + ASan and fuzzes each
+# target for FUZZ_SECONDS.
+FUZZ_C_SRCS := $(sort $(wildcard tests/fuzz/fuzz_*.c))
+FUZZ_CXX_SRCS := $(if $(CROSS_COMPILE),,$(sort $(wildcard tests/fuzz/fuzz_*.cpp)))
+FUZZ_NAMES := $(basename $(notdir $(FUZZ_C_SRCS) $(FUZZ_CXX_SRCS)))
+REPLAY_BINS := $(FUZZ_NAMES:%=$(B)/tests/fuzz/replay_%)
+FUZZ_ENGINE ?= $(B)/tests/fuzz/replay_main.o
+
+$(B)/tests/fuzz/replay_fuzz_%: $(B)/tests/fuzz/fuzz_%.o $(FUZZ_ENGINE) $(LIB_A)
+	$(call say,LD,$@)
+	$(Q)$(if $(wildcard tests/fuzz/fuzz_$*.cpp),$(CXX),$(CC)) $(LDFLAGS_SAN) $(FUZZ_LDFLAGS) -o $@ $< \
+		$(filter %.o,$(FUZZ_ENGINE)) $(if $(wildcard tests/fuzz/fuzz_$*.cpp),$(HOST_LINK),$(LIB_A)) \
+		$(if $(CROSS_COMPILE),-static) -lm
+
+ifeq ($(CROSS_COMPILE),)
+$(REPLAY_BINS): $(PLATFORM_AS) $(HOST_A)
+endif
+
+check-fuzz-corpus: $(REPLAY_BINS)
+	$(Q)for n in $(FUZZ_NAMES); do \
+		$(EXEC) $(B)/tests/fuzz/replay_$$n tests/fuzz/corpus/$${n#fuzz_} > /dev/null || \
+			{ echo "check-fuzz-corpus: $$n crashed or failed on its corpus"; exit 1; }; done; \
+	echo "check-fuzz-corpus: $(words $(FUZZ_NAMES)) fuzz targets replayed their corpora"
+
+FUZZ_SECONDS ?= 60
+## fuzz: build the fuzz targets with clang's libFuzzer + ASan and fuzz each for FUZZ_SECONDS (default 60)
+fuzz:
+	$(Q)$(MAKE) --no-print-directory CC=clang CXX=clang++ BUILDDIR=build/fuzz \
+		EXTRA_CFLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all" \
+		FUZZ_ENGINE= FUZZ_LDFLAGS="-fsanitize=fuzzer,address,undefined" fuzz-run
+
+fuzz-run: $(REPLAY_BINS)
+	$(Q)for n in $(FUZZ_NAMES); do d=build/fuzz/corpus/$${n#fuzz_}; mkdir -p $$d; \
+		echo "== fuzzing $$n for $(FUZZ_SECONDS) s"; \
+		$(B)/tests/fuzz/replay_$$n -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
+			-artifact_prefix=build/fuzz/$$n- $$d tests/fuzz/corpus/$${n#fuzz_} 2>&1 | \
+			grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|crash-|timeout-' ; \
+		[ $${PIPESTATUS[0]} = 0 ] || { echo "fuzz: $$n found a failure (artifacts in build/fuzz/)"; exit 1; }; \
+	done
+.PHONY: check-fuzz-corpus fuzz fuzz-run
