@@ -1,0 +1,195 @@
+#include "io/outputs.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "io/atomic_file.hpp"
+
+namespace fringe {
+
+const std::vector<std::string> &output_option_keys()
+{
+	static const std::vector<std::string> keys = {"outputs", "profile", "png-scale", "png-offset", "range"};
+	return keys;
+}
+
+const char *output_options_help()
+{
+	return "Output options:\n"
+	       "  --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff,\n"
+	       "                    mask, preview, report, all, none (default ply,png16,tiff,mask,preview)\n"
+	       "  --profile SPECS   cross sections: row:Y, col:X, line:X0,Y0,X1,Y1 (px); several\n"
+	       "                    separated by ';' or spaces\n"
+	       "  --png-scale MM    height.png step in mm (default automatic: 1, 2 or 5 x 10^k)\n"
+	       "  --png-offset MM   height.png offset in mm (default automatic)\n"
+	       "  --range LO:HI     preview colour range in mm (default 0.5 to 99.5 percentile)\n"
+	       "Files: height.png (height_mm = offset_mm + value * scale_mm, 0 invalid, both in tEXt),\n"
+	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, preview.png,\n"
+	       "  profile_<name>.csv/.png, report.png\n";
+}
+
+static bool parse_num(const std::string &t, double &v)
+{
+	char *end = nullptr;
+	v = std::strtod(t.c_str(), &end);
+	return !t.empty() && end && *end == '\0' && std::isfinite(v);
+}
+
+static std::vector<std::string> split(const std::string &s, const std::string &seps)
+{
+	std::vector<std::string> out;
+	std::string cur;
+	for (char c : s) {
+		if (seps.find(c) != std::string::npos) {
+			if (!cur.empty())
+				out.push_back(cur);
+			cur.clear();
+		} else {
+			cur += c;
+		}
+	}
+	if (!cur.empty())
+		out.push_back(cur);
+	return out;
+}
+
+Status parse_output_options(const std::map<std::string, std::string> &opts, OutputOptions &out)
+{
+	OutputOptions o = out;
+	auto it = opts.find("outputs");
+	if (it != opts.end()) {
+		std::vector<std::string> items = split(it->second, ",");
+		if (items.empty())
+			return {Error::Usage, "--outputs needs a list (for example ply,png16,preview)"};
+		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = false;
+		o.ply_opt = PlyOptions();
+		for (const std::string &i : items) {
+			if (i == "ply") {
+				o.ply = true;
+			} else if (i == "ply-ascii") {
+				o.ply = o.ply_opt.ascii = true;
+			} else if (i == "organised" || i == "organized") {
+				o.ply = o.ply_opt.organised = true;
+			} else if (i == "quality") {
+				o.ply = o.ply_opt.quality = true;
+			} else if (i == "png16" || i == "png") {
+				o.height_png = true;
+			} else if (i == "tiff") {
+				o.height_tiff = true;
+			} else if (i == "mask") {
+				o.mask = true;
+			} else if (i == "preview") {
+				o.preview = true;
+			} else if (i == "report") {
+				o.report = true;
+			} else if (i == "all") {
+				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = true;
+			} else if (i == "none") {
+				// nothing (profiles only, for example)
+			} else {
+				return {Error::Usage, "--outputs: unknown output '" + i +
+							      "' (known: ply, ply-ascii, organised, quality, png16, tiff, "
+							      "mask, preview, report, all, none)"};
+			}
+		}
+	}
+	it = opts.find("profile");
+	if (it != opts.end()) {
+		std::vector<std::string> specs = split(it->second, "; \t");
+		if (specs.empty())
+			return {Error::Usage, "--profile needs row:Y, col:X or line:X0,Y0,X1,Y1"};
+		for (const std::string &t : specs) {
+			ProfileSpec p;
+			Status s = ProfileSpec::parse(t, p);
+			if (!s)
+				return s.context("--profile");
+			o.profiles.push_back(p);
+		}
+	}
+	it = opts.find("png-scale");
+	if (it != opts.end() && (!parse_num(it->second, o.png.scale_mm) || !(o.png.scale_mm > 0)))
+		return {Error::Usage, "--png-scale: '" + it->second + "' is not a positive number of mm"};
+	it = opts.find("png-offset");
+	if (it != opts.end() && !parse_num(it->second, o.png.offset_mm))
+		return {Error::Usage, "--png-offset: '" + it->second + "' is not a number of mm"};
+	it = opts.find("range");
+	if (it != opts.end()) {
+		size_t c = it->second.find(':');
+		double lo, hi;
+		if (c == std::string::npos || !parse_num(it->second.substr(0, c), lo) ||
+		    !parse_num(it->second.substr(c + 1), hi) || !(lo < hi))
+			return {Error::Usage, "--range: '" + it->second + "' is not LO:HI in mm with LO < HI"};
+		o.preview_opt.lo_mm = lo;
+		o.preview_opt.hi_mm = hi;
+	}
+	out = o;
+	return Status::ok();
+}
+
+Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::string &dir,
+		     std::vector<std::string> *written, OutputSummary *summary)
+{
+	OutputSummary sum;
+	Status s = ensure_dir(dir);
+	if (!s)
+		return s;
+	const std::string d = dir.empty() ? std::string(".") : dir;
+	auto done = [&](const std::string &p) {
+		if (written)
+			written->push_back(p);
+	};
+	const bool need_height = opt.height_png || opt.height_tiff || opt.mask || opt.preview || !opt.profiles.empty();
+	if (need_height && (r.height_mm.empty() || r.height_mm.type() != CV_32FC1))
+		return {Error::BadInput, "outputs: the result has no height map (CV_32FC1) to write"};
+
+	if (opt.height_png) {
+		if (!(s = write_height_png(d + "/height.png", r.height_mm, opt.png, &sum.png)))
+			return s;
+		done(d + "/height.png");
+	}
+	if (opt.height_tiff) {
+		if (!(s = write_height_tiff(d + "/height.tiff", r.height_mm)))
+			return s;
+		done(d + "/height.tiff");
+	}
+	if (opt.mask) {
+		if (!(s = write_mask_png(d + "/mask.png", r.height_mm)))
+			return s;
+		done(d + "/mask.png");
+	}
+	if (opt.ply) {
+		// Colour: the result's plane, else estimated from the frame, else
+		// the frame itself (no fringes to estimate from), else none.
+		cv::Mat colour = r.colour;
+		if (colour.empty() && !r.frame.empty() && r.frame.type() == CV_8UC3 &&
+		    r.frame.size() == r.points.size()) {
+			if (!estimate_colour(r.frame, r.decode, opt.colour, colour))
+				colour = r.frame;
+		}
+		if (!colour.empty() && colour.size() != r.points.size())
+			colour.release();
+		sum.ply_colour = !colour.empty();
+		if (!(s = write_ply(d + "/cloud.ply", r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices)))
+			return s;
+		done(d + "/cloud.ply");
+	}
+	if (opt.preview) {
+		height_range(r.height_mm, opt.preview_opt, sum.preview_lo, sum.preview_hi);
+		if (!(s = write_preview(d + "/preview.png", r.height_mm, opt.preview_opt)))
+			return s;
+		done(d + "/preview.png");
+	}
+	for (const ProfileSpec &p : opt.profiles)
+		if (!(s = write_profile(d, r.height_mm, r.points, p, written)))
+			return s;
+	if (opt.report) {
+		if (!(s = write_report(d + "/report.png", r, opt.report_opt)))
+			return s;
+		done(d + "/report.png");
+	}
+	if (summary)
+		*summary = sum;
+	return Status::ok();
+}
+
+} // namespace fringe

@@ -1,0 +1,138 @@
+#include "io/ply.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+
+#include "io/atomic_file.hpp"
+
+namespace fringe {
+
+static bool valid_point(const cv::Vec3f &p)
+{
+	return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
+
+// Little-endian float whatever the host's byte order.
+static void put_f32(std::string &out, float v)
+{
+	uint32_t u;
+	std::memcpy(&u, &v, 4);
+	char b[4] = {static_cast<char>(u), static_cast<char>(u >> 8), static_cast<char>(u >> 16),
+		     static_cast<char>(u >> 24)};
+	out.append(b, 4);
+}
+
+// Shortest text that reads back as the same float ("nan" for NaN, which
+// MeshLab, Open3D and numpy all accept).
+static void put_f32_text(std::string &out, float v)
+{
+	char b[32];
+	if (std::isnan(v))
+		std::snprintf(b, sizeof b, "nan");
+	else
+		std::snprintf(b, sizeof b, "%.9g", static_cast<double>(v));
+	out += b;
+}
+
+Status encode_ply(const cv::Mat &points, const cv::Mat &colour, const cv::Mat &quality,
+		  const PlyOptions &opt, std::string &out, size_t *vertices)
+{
+	if (points.empty() || points.type() != CV_32FC3)
+		return {Error::BadInput, "point cloud: the points plane is missing or not CV_32FC3"};
+	const bool has_colour = !colour.empty();
+	if (has_colour && (colour.type() != CV_8UC3 || colour.size() != points.size()))
+		return {Error::BadInput, "point cloud: the colour plane is not CV_8UC3 of the points' size"};
+	if (opt.quality && (quality.type() != CV_8UC1 || quality.size() != points.size()))
+		return {Error::BadInput, "point cloud: quality asked for but the quality plane is not CV_8UC1 of "
+					 "the points' size"};
+	const int w = points.cols, h = points.rows;
+
+	size_t n = 0;
+	if (opt.organised) {
+		n = static_cast<size_t>(w) * static_cast<size_t>(h);
+	} else {
+		for (int y = 0; y < h; y++) {
+			const cv::Vec3f *p = points.ptr<cv::Vec3f>(y);
+			for (int x = 0; x < w; x++)
+				n += valid_point(p[x]);
+		}
+	}
+
+	out.clear();
+	out += "ply\n";
+	out += opt.ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n";
+	out += "comment libfringe point cloud, units mm\n";
+	if (opt.organised)
+		out += "comment organised " + std::to_string(w) + " " + std::to_string(h) + "\n";
+	out += "element vertex " + std::to_string(n) + "\n";
+	out += "property float x\nproperty float y\nproperty float z\n";
+	if (has_colour)
+		out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+	if (opt.quality)
+		out += "property uchar quality\n";
+	out += "end_header\n";
+
+	const size_t bytes_per = 12 + (has_colour ? 3 : 0) + (opt.quality ? 1 : 0);
+	out.reserve(out.size() + n * (opt.ascii ? 48 : bytes_per));
+	const float qnan = std::numeric_limits<float>::quiet_NaN();
+	for (int y = 0; y < h; y++) {
+		const cv::Vec3f *p = points.ptr<cv::Vec3f>(y);
+		const cv::Vec3b *c = has_colour ? colour.ptr<cv::Vec3b>(y) : nullptr;
+		const uint8_t *q = opt.quality ? quality.ptr<uint8_t>(y) : nullptr;
+		for (int x = 0; x < w; x++) {
+			bool ok = valid_point(p[x]);
+			if (!ok && !opt.organised)
+				continue;
+			cv::Vec3f v = ok ? p[x] : cv::Vec3f(qnan, qnan, qnan);
+			// BGR in memory, red green blue in the file.
+			uint8_t rgb[3] = {0, 0, 0};
+			if (c && ok) {
+				rgb[0] = c[x][2];
+				rgb[1] = c[x][1];
+				rgb[2] = c[x][0];
+			}
+			uint8_t qv = q && ok ? q[x] : 0;
+			if (opt.ascii) {
+				for (int i = 0; i < 3; i++) {
+					if (i)
+						out += ' ';
+					put_f32_text(out, v[i]);
+				}
+				if (c)
+					out += " " + std::to_string(rgb[0]) + " " + std::to_string(rgb[1]) + " " +
+					       std::to_string(rgb[2]);
+				if (q)
+					out += " " + std::to_string(qv);
+				out += '\n';
+			} else {
+				for (int i = 0; i < 3; i++)
+					put_f32(out, v[i]);
+				if (c)
+					out.append(reinterpret_cast<const char *>(rgb), 3);
+				if (q)
+					out += static_cast<char>(qv);
+			}
+		}
+	}
+	if (vertices)
+		*vertices = n;
+	return Status::ok();
+}
+
+Status write_ply(const std::string &path, const cv::Mat &points, const cv::Mat &colour,
+		 const cv::Mat &quality, const PlyOptions &opt, size_t *vertices)
+{
+	std::string bytes;
+	Status s = encode_ply(points, colour, quality, opt, bytes, vertices);
+	if (!s)
+		return s.context(path);
+	s = write_atomic_bytes(path, bytes);
+	if (!s && s.code() != Error::Output)
+		s = Status(Error::Output, s.message());
+	return s;
+}
+
+} // namespace fringe
