@@ -457,6 +457,8 @@ START_TEST(height_tiff_and_mask)
 	for (int y = 0; y < m.rows; y++)
 		for (int x = 0; x < m.cols; x++)
 			ck_assert_int_eq(m.at<uint8_t>(y, x), std::isfinite(r.height_mm.at<float>(y, x)) ? 255 : 0);
+	// An 8-bit image has no unit: not a height image.
+	ck_assert(read_height_image(d + "/m.png", back).code() == Error::BadInput);
 	// Wrong type refused.
 	ck_assert_int_eq(static_cast<int>(write_height_tiff(d + "/x.tiff", r.points).code()),
 			 static_cast<int>(Error::BadInput));
@@ -554,9 +556,9 @@ START_TEST(profile_csv_matches_map)
 	ck_assert(ProfileSpec::parse("row:20", row).is_ok());
 	ck_assert(ProfileSpec::parse("col:57", col).is_ok());
 	ck_assert(ProfileSpec::parse("line:0,0,95,63", line).is_ok());
-	ck_assert_str_eq(row.name().c_str(), "row20");
-	ck_assert_str_eq(col.name().c_str(), "col57");
-	ck_assert_str_eq(line.name().c_str(), "line_0_0_95_63");
+	ck_assert(row.name() == "row20");
+	ck_assert(col.name() == "col57");
+	ck_assert(line.name() == "line_0_0_95_63");
 	for (const ProfileSpec *s : {&row, &col, &line})
 		ck_assert(write_profile(d, r.height_mm, r.points, *s, &written).is_ok());
 	ck_assert_uint_eq(written.size(), 6);
@@ -638,7 +640,7 @@ START_TEST(preview_and_report_render)
 	std::vector<double> t = nice_ticks(4.93, 16.2, 8);
 	ck_assert(t.size() >= 3 && t.size() <= 8);
 	ck_assert(std::fabs(t[0] - 6) < 1e-9 && std::fabs(t[1] - 8) < 1e-9);
-	ck_assert_str_eq(tick_label(0.25, 0.05).c_str(), "0.25");
+	ck_assert(tick_label(0.25, 0.05) == "0.25");
 
 	ReportOptions ro;
 	ck_assert(render_report(r, ro, img).is_ok());
@@ -805,7 +807,7 @@ START_TEST(writers_fail_cleanly_when_full)
 	for (const std::string &f : left)
 		all += f + " ";
 	ck_assert_msg(left.size() == 2, "left behind: %s", all.c_str()); // cloud.ply (old) and out/
-	ck_assert_str_eq(slurp(d + "/cloud.ply").c_str(), "old");
+	ck_assert(slurp(d + "/cloud.ply") == "old");
 	ck_assert_uint_eq(list_dir(d + "/out").size(), 0);
 	rm_rf(d);
 }

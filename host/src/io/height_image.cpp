@@ -281,6 +281,9 @@ Status read_height_image(const std::string &path, cv::Mat &height_mm)
 	if (m.channels() != 1)
 		return {Error::BadInput, path + ": a height image has one channel, this one has " +
 						 std::to_string(m.channels())};
+	if (m.depth() != CV_32F && m.depth() != CV_64F)
+		return {Error::BadInput, path + ": not a float height image (a 16-bit height PNG needs its "
+						"fringe:scale_mm text; other integer images have no unit)"};
 	if (m.type() == CV_32FC1)
 		height_mm = m;
 	else

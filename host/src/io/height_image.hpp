@@ -54,8 +54,9 @@ Status write_height_png(const std::string &path, const cv::Mat &height_mm, const
 Status read_height_png(const std::string &path, cv::Mat &height_mm, HeightPngInfo *info = nullptr);
 
 Status write_height_tiff(const std::string &path, const cv::Mat &height_mm);
-// Reads a float TIFF (or any single-channel image OpenCV reads; 16-bit
-// height PNGs with our tEXt chunks are decoded with their scale) as CV_32FC1 mm.
+// Reads a height image as CV_32FC1 mm: a single-channel float image (our
+// TIFF), or a 16-bit height PNG with its tEXt scale and offset. Other images
+// (8-bit, colour, integer without a scale) are Error::BadInput.
 Status read_height_image(const std::string &path, cv::Mat &height_mm);
 
 // Mask of finite heights (255 valid, 0 invalid).

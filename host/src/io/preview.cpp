@@ -123,7 +123,7 @@ Status render_preview(const cv::Mat &height_mm, const PreviewOptions &opt, cv::M
 	const int bx = W + pad;
 	bar.copyTo(img(cv::Rect(bx, top, bar_w, bar_h)));
 	cv::rectangle(img, cv::Rect(bx, top, bar_w, bar_h), cv::Scalar(0, 0, 0), 1);
-	std::vector<double> ticks = nice_ticks(lo, hi, std::max(3, bar_h / (4 * th)));
+	std::vector<double> ticks = nice_ticks(lo, hi, std::max(3, bar_h / (3 * th)));
 	double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1;
 	for (double t : ticks) {
 		int y = top + static_cast<int>(std::lround((hi - t) / (hi - lo) * (bar_h - 1)));
@@ -138,7 +138,11 @@ Status render_preview(const cv::Mat &height_mm, const PreviewOptions &opt, cv::M
 			      opt.title.c_str(), lo, hi, valid, static_cast<long>(height_mm.total()));
 	else
 		std::snprintf(title, sizeof title, "%s [mm]: no valid pixel", opt.title.c_str());
-	cv::putText(img, title, {pad / 2, 2 * th}, face, fs, cv::Scalar(0, 0, 0), thick, cv::LINE_AA);
+	// The title shrinks to fit narrow maps.
+	double tfs = fs;
+	while (tfs > 0.3 && cv::getTextSize(title, face, tfs, thick, &base).width > img.cols - pad)
+		tfs *= 0.9;
+	cv::putText(img, title, {pad / 2, 2 * th}, face, tfs, cv::Scalar(0, 0, 0), thick, cv::LINE_AA);
 	cv::putText(img, "mm", {bx, top - th / 2}, face, fs, cv::Scalar(0, 0, 0), thick, cv::LINE_AA);
 	return Status::ok();
 }
