@@ -1,5 +1,6 @@
 #include "io/ply.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -25,16 +26,21 @@ static void put_f32(std::string &out, float v)
 	out.append(b, 4);
 }
 
-// Shortest text that reads back as the same float ("nan" for NaN, which
-// MeshLab, Open3D and numpy all accept).
-static void put_f32_text(std::string &out, float v)
+// Shortest text that reads back as the same float (std::to_chars), "nan"
+// for NaN (MeshLab, Open3D and numpy all accept it).
+static char *put_f32_text(char *p, char *end, float v)
 {
-	char b[32];
-	if (std::isnan(v))
-		std::snprintf(b, sizeof b, "nan");
-	else
-		std::snprintf(b, sizeof b, "%.9g", static_cast<double>(v));
-	out += b;
+	if (std::isnan(v)) {
+		std::memcpy(p, "nan", 3);
+		return p + 3;
+	}
+	return std::to_chars(p, end, v).ptr;
+}
+
+static char *put_u8_text(char *p, char *end, uint8_t v)
+{
+	*p++ = ' ';
+	return std::to_chars(p, end, static_cast<unsigned>(v)).ptr;
 }
 
 Status encode_ply(const cv::Mat &points, const cv::Mat &colour, const cv::Mat &quality,
@@ -96,17 +102,19 @@ Status encode_ply(const cv::Mat &points, const cv::Mat &colour, const cv::Mat &q
 			}
 			uint8_t qv = q && ok ? q[x] : 0;
 			if (opt.ascii) {
+				char line[96], *e = line + sizeof line, *wp = line;
 				for (int i = 0; i < 3; i++) {
 					if (i)
-						out += ' ';
-					put_f32_text(out, v[i]);
+						*wp++ = ' ';
+					wp = put_f32_text(wp, e, v[i]);
 				}
 				if (c)
-					out += " " + std::to_string(rgb[0]) + " " + std::to_string(rgb[1]) + " " +
-					       std::to_string(rgb[2]);
+					for (int i = 0; i < 3; i++)
+						wp = put_u8_text(wp, e, rgb[i]);
 				if (q)
-					out += " " + std::to_string(qv);
-				out += '\n';
+					wp = put_u8_text(wp, e, qv);
+				*wp++ = '\n';
+				out.append(line, static_cast<size_t>(wp - line));
 			} else {
 				for (int i = 0; i < 3; i++)
 					put_f32(out, v[i]);
