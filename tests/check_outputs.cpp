@@ -684,6 +684,9 @@ START_TEST(output_options_parse)
 	ck_assert(o.profiles[2].kind == ProfileSpec::Line && o.profiles[2].x1 == 1279 && o.profiles[2].y1 == 959);
 	ck_assert(o.png.scale_mm == 0.01 && o.png.offset_mm == -20);
 	ck_assert(o.preview_opt.lo_mm == -1.5 && o.preview_opt.hi_mm == 12);
+	OutputOptions f;
+	ck_assert(parse_output_options({{"outputs", "png16"}, {"ascii", "1"}, {"organised", "1"}}, f).is_ok());
+	ck_assert(f.ply && f.ply_opt.ascii && f.ply_opt.organised && f.height_png && !f.height_tiff);
 	OutputOptions a;
 	ck_assert(parse_output_options({{"outputs", "all"}}, a).is_ok());
 	ck_assert(a.ply && a.height_png && a.height_tiff && a.mask && a.preview && a.report && !a.ply_opt.ascii);

@@ -9,7 +9,8 @@ namespace fringe {
 
 const std::vector<std::string> &output_option_keys()
 {
-	static const std::vector<std::string> keys = {"outputs", "profile", "png-scale", "png-offset", "range"};
+	static const std::vector<std::string> keys = {"outputs", "profile", "png-scale", "png-offset", "range", "ascii",
+						      "organised"};
 	return keys;
 }
 
@@ -23,6 +24,8 @@ const char *output_options_help()
 	       "  --png-scale MM    height.png step in mm (default automatic: 1, 2 or 5 x 10^k)\n"
 	       "  --png-offset MM   height.png offset in mm (default automatic)\n"
 	       "  --range LO:HI     preview colour range in mm (default 0.5 to 99.5 percentile)\n"
+	       "  --ascii           cloud.ply in ASCII (same as ply-ascii in --outputs)\n"
+	       "  --organised       cloud.ply organised: every pixel, NaN where invalid\n"
 	       "Files: height.png (height_mm = offset_mm + value * scale_mm, 0 invalid, both in tEXt),\n"
 	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, preview.png,\n"
 	       "  profile_<name>.csv/.png, report.png\n";
@@ -93,6 +96,11 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 			}
 		}
 	}
+	// The bare flags (cli::Args stores them with the value "1").
+	if (opts.count("ascii"))
+		o.ply = o.ply_opt.ascii = true;
+	if (opts.count("organised"))
+		o.ply = o.ply_opt.organised = true;
 	it = opts.find("profile");
 	if (it != opts.end()) {
 		std::vector<std::string> specs = split(it->second, "; \t");

@@ -19,6 +19,8 @@
 //   --png-scale MM    height PNG step in mm (default: automatic, 1/2/5 x 10^k)
 //   --png-offset MM   height PNG offset in mm (default: automatic)
 //   --range LO:HI     preview colour range in mm (default: 0.5 .. 99.5 percentile)
+//   --ascii           flag: cloud.ply in ASCII (as ply-ascii)
+//   --organised       flag: cloud.ply organised (as organised)
 #pragma once
 
 #include <map>
