@@ -14,7 +14,6 @@
 #include <libcamera/camera_manager.h>
 #include <libcamera/formats.h>
 #include <libcamera/framebuffer_allocator.h>
-#include <libcamera/logging.h>
 #include <libcamera/property_ids.h>
 #include <libcamera/request.h>
 #include <libcamera/stream.h>
@@ -41,9 +40,8 @@ Status camera_manager(std::shared_ptr<lcam::CameraManager> &out)
 	if (out)
 		return Status::ok();
 	// libcamera logs INFO lines to stderr by default; keep errors only unless
-	// the user asked for more.
-	if (!std::getenv("LIBCAMERA_LOG_LEVELS"))
-		lcam::logSetLevel("*", "ERROR");
+	// the user asked for more (its logger reads this when first used).
+	setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", 0);
 	std::shared_ptr<lcam::CameraManager> cm(new lcam::CameraManager(), [](lcam::CameraManager *c) {
 		c->stop();
 		delete c;
