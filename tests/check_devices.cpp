@@ -123,8 +123,14 @@ START_TEST(request_life_cycle)
 	ck_assert(wk.expired());
 
 	// A cancelled request arrives flagged; requeueing it keeps the loop going.
+	// (Requests completed before cancel_next was set come first.)
 	p.cancel_next = 1;
-	ck_assert(loop.wait(500, r, cancelled));
+	int tries = 0;
+	do {
+		ck_assert(loop.wait(500, r, cancelled));
+		if (!cancelled)
+			loop.requeue(r);
+	} while (!cancelled && ++tries < 10);
 	ck_assert(cancelled);
 	ck_assert_int_eq(loop.requeue(r), 0);
 	for (int i = 0; i < 10; i++) { // the stream keeps flowing

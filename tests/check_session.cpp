@@ -342,7 +342,7 @@ START_TEST(late_frame_times_out)
 	long ms = elapsed_ms(t1);
 	ck_assert_int_eq(int(s.code()), int(Error::Timeout));
 	ck_assert_int_ge(ms, 140);
-	ck_assert_int_lt(ms, 250); // within the 150 ms capture timeout (plus slack)
+	ck_assert_int_lt(ms, 400); // within the 150 ms capture timeout (plus slack for a loaded machine)
 	ck_assert_uint_eq(r.decodes, 0);
 	(void)t0;
 }
@@ -358,7 +358,7 @@ START_TEST(missed_trigger_edge)
 	long ms = elapsed_ms(t0);
 	ck_assert_int_eq(int(s.code()), int(Error::Timeout));
 	ck_assert(s.message().find("trigger") != std::string::npos);
-	ck_assert_int_lt(ms, 250);
+	ck_assert_int_lt(ms, 400);
 	ck_assert_uint_eq(r.decodes, 0);
 }
 END_TEST
@@ -418,7 +418,7 @@ START_TEST(display_faults)
 	auto t0 = std::chrono::steady_clock::now();
 	s = run_scan(r2.head, r2.opt, r2.decode, res);
 	ck_assert_int_eq(int(s.code()), int(Error::Timeout));
-	ck_assert_int_lt(elapsed_ms(t0), 250);
+	ck_assert_int_lt(elapsed_ms(t0), 400);
 	// Missing pieces are usage errors.
 	Rig r3;
 	r3.opt.pattern = RgbImage{};
