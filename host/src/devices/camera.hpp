@@ -50,7 +50,10 @@ public:
 	// Configures the stream (the camera may adjust the size: read
 	// width()/height() after start()) and starts capturing.
 	virtual Status start(const CameraConfig &cfg) = 0;
-	// Waits up to timeout_ms for the next completed frame.
+	// Waits up to timeout_ms for the next completed frame. Errors the scan
+	// session relies on: Error::Timeout (nothing in time), Error::BadInput
+	// (this frame was dropped or corrupt; the camera runs on and the session
+	// retries a bounded number of times), anything else is fatal.
 	virtual Status capture(Frame &out, int timeout_ms) = 0;
 	virtual void stop() = 0;
 	virtual uint32_t width() const = 0;
