@@ -38,7 +38,7 @@ Status parse(int argc, char **argv, Args &out);
 struct Command {
 	const char *name;
 	const char *summary;     // one line, for `fringe --help`
-	const char *usage;       // the full --help text: usage, options, an example
+	std::string usage;       // the full --help text: usage, options, an example
 	std::function<Status(const Args &)> run;
 };
 

@@ -19,3 +19,13 @@ Status write_image(const std::string &path, const cv::Mat &img);
 Status read_file_bytes(const std::string &path, std::string &bytes);
 
 } // namespace fringe
+
+namespace fringe {
+
+// Reads a camera frame: an 8-bit, 3-channel image (PNG, JPEG, TIFF, PPM, BMP)
+// into CV_8UC3 BGR. Error::NotFound (no such file), Error::BadInput naming
+// the problem: empty, not an image, truncated (a PNG without its IEND chunk,
+// a JPEG without its end marker), 16-bit, grey or with alpha.
+Status read_frame(const std::string &path, cv::Mat &bgr);
+
+} // namespace fringe

@@ -1,0 +1,142 @@
+// fringe decode: recorded frames (files or folders) + a calibration -> every output.
+#include <algorithm>
+#include <cstdio>
+#include <dirent.h>
+#include <sys/stat.h>
+
+#include "io/image_file.hpp"
+#include "result_common.hpp"
+
+namespace fringe::cli {
+namespace {
+
+std::string usage()
+{
+	return std::string("usage: fringe decode --calib FILE --out DIR FRAME|FOLDER...\n\n"
+			   "Decodes recorded camera frames (PNG, TIFF, PPM, JPEG; 8-bit colour, the\n"
+			   "calibration's camera size) into heights, a point cloud and pictures. One frame\n"
+			   "writes into DIR; several write into DIR/<frame name>/. A frame that cannot be\n"
+			   "read or decoded is reported and skipped with --keep-going, else it stops the run.\n\n"
+			   "options:\n"
+			   "  --calib FILE             calibration file (fringe calibrate)\n"
+			   "  --out DIR                output folder (created if missing)\n"
+			   "  --stages                 keep the stage planes (for --outputs report)\n"
+			   "  --keep-going             go on after a bad frame (exit code of the last failure)\n"
+			   "  --threads N              decode threads (default: every core)\n") +
+	       output_options_help() +
+	       "\nexample:\n"
+	       "  fringe decode --calib out/demo/calib.yaml --out out/decoded --outputs all tests/data/frames/\n";
+}
+
+bool is_image_name(const std::string &n)
+{
+	std::string e = n.substr(n.find_last_of('.') + 1);
+	std::transform(e.begin(), e.end(), e.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+	return n.find('.') != std::string::npos &&
+	       (e == "png" || e == "tif" || e == "tiff" || e == "ppm" || e == "jpg" || e == "jpeg" || e == "bmp");
+}
+
+Status collect(const std::vector<std::string> &args, std::vector<std::string> &frames)
+{
+	for (const auto &p : args) {
+		struct stat st;
+		if (stat(p.c_str(), &st) != 0)
+			return {Error::NotFound, p + ": no such file or folder"};
+		if (!S_ISDIR(st.st_mode)) {
+			frames.push_back(p);
+			continue;
+		}
+		DIR *d = opendir(p.c_str());
+		if (!d)
+			return {Error::Permission, p + ": cannot list the folder"};
+		std::vector<std::string> in;
+		while (dirent *e = readdir(d))
+			if (e->d_name[0] != '.' && is_image_name(e->d_name))
+				in.push_back(p + "/" + e->d_name);
+		closedir(d);
+		std::sort(in.begin(), in.end());
+		if (in.empty())
+			return {Error::NotFound, p + ": no image files in the folder"};
+		frames.insert(frames.end(), in.begin(), in.end());
+	}
+	return Status::ok();
+}
+
+std::string stem(const std::string &path)
+{
+	std::string b = path.substr(path.rfind('/') + 1);
+	return b.substr(0, b.rfind('.'));
+}
+
+Status run(const Args &a)
+{
+	std::vector<std::string> known = {"calib", "out", "stages", "keep-going", "threads"};
+	for (const auto &k : output_option_keys())
+		known.push_back(k);
+	Status s = a.only(known);
+	if (!s)
+		return s;
+	if (!a.has("out"))
+		return {Error::Usage, "--out DIR is required (see fringe decode --help)"};
+	if (a.positional.empty())
+		return {Error::Usage, "no frames given (see fringe decode --help)"};
+	OutputOptions oo;
+	if (!(s = parse_output_options(a.opts_, oo)))
+		return s;
+	bool stages = a.has("stages") || oo.report;
+	std::vector<std::string> frames;
+	if (!(s = collect(a.positional, frames)))
+		return s;
+	Calibrated c;
+	if (!(s = load_calibrated(a, 0, 0, c)))
+		return s;
+
+	Json j;
+	j.begin_object().str("calib", a.str("calib")).begin_array("frames");
+	Status last = Status::ok();
+	long ok = 0;
+	for (size_t i = 0; i < frames.size(); i++) {
+		const std::string &f = frames[i];
+		std::string dir = frames.size() == 1 ? a.str("out") : a.str("out") + "/" + stem(f);
+		ScanResult r;
+		r.source = f;
+		std::vector<std::string> written;
+		OutputSummary sum;
+		s = read_frame(f, r.frame);
+		if (s)
+			s = c.decoder.decode(r.frame, r.decode, stages).context(f);
+		if (s)
+			s = finish_result(c, r, oo, dir, &written, &sum);
+		j.begin_object().str("frame", f).boolean("ok", s.is_ok());
+		if (s) {
+			ok++;
+			j.str("out", dir).integer("valid_pixels", r.decode.valid).integer("points", long(sum.vertices));
+			progress(a, "decode: [" + std::to_string(i + 1) + "/" + std::to_string(frames.size()) + "] " + f +
+					    ": " + std::to_string(sum.vertices) + " points -> " + dir);
+		} else {
+			j.str("error", s.message()).integer("exit_code", s.exit_code());
+			if (!a.quiet)
+				std::fprintf(stderr, "%sdecode: %s\n", frames.size() > 1 ? "\n" : "", s.message().c_str());
+			last = s;
+		}
+		j.end_object();
+		if (!s && !a.has("keep-going"))
+			break;
+	}
+	if (frames.size() > 1 && !a.quiet)
+		std::fprintf(stderr, "\n");
+	j.end_array().integer("decoded", ok).integer("failed", long(frames.size()) - ok).end_object();
+	if (a.json)
+		std::printf("%s\n", j.text().c_str());
+	if (!last)
+		return frames.size() == 1 ? last : Status(last.code(), std::to_string(frames.size() - size_t(ok)) +
+										   " of " + std::to_string(frames.size()) +
+										   " frames failed; last: " + last.message());
+	return Status::ok();
+}
+
+} // namespace
+
+FRINGE_COMMAND("decode", "decode recorded frames with a calibration into every output", usage(), run);
+
+} // namespace fringe::cli

@@ -1,0 +1,103 @@
+// fringe scan: one scan on a head (show the pattern, capture one frame
+// exposed after it is on, decode, heights, files).
+#include <cstdio>
+
+#include "boards.hpp"
+#include "calib/calibration.hpp"
+#include "result_common.hpp"
+#include "session/decode_fn.hpp"
+#include "session/scan_session.hpp"
+
+namespace fringe::cli {
+namespace {
+
+std::string usage()
+{
+	return std::string("usage: fringe scan --calib FILE --out DIR [options]\n\n"
+			   "Shows the calibration's (compensated) pattern, waits until it is on (trigger\n"
+			   "edge or page flip), captures one frame exposed after that, decodes it and\n"
+			   "writes heights, the point cloud and pictures into DIR.\n\n"
+			   "options:\n"
+			   "  --calib FILE             calibration file (fringe calibrate)\n"
+			   "  --out DIR                output folder (created if missing)\n"
+			   "  --eval                   sim only: compare with the scene's ground truth\n"
+			   "  --stages                 keep the stage planes (for --outputs report)\n"
+			   "  --threads N              decode threads (default: every core)\n") +
+	       board_options_help() + output_options_help() +
+	       "\nexample:\n"
+	       "  fringe scan --board sim --scene platform/sim/scenes/fan_blade.yaml \\\n"
+	       "      --calib out/demo/calib.yaml --out out/fan --outputs all --eval\n";
+}
+
+Status run(const Args &a)
+{
+	std::vector<std::string> known = {"calib", "out", "eval", "stages", "threads"};
+	for (const auto &k : board_option_keys())
+		known.push_back(k);
+	for (const auto &k : output_option_keys())
+		known.push_back(k);
+	Status s = a.only(known);
+	if (!s)
+		return s;
+	if (!a.has("out"))
+		return {Error::Usage, "--out DIR is required (see fringe scan --help)"};
+	OutputOptions oo;
+	if (!(s = parse_output_options(a.opts_, oo)))
+		return s;
+	bool stages = a.has("stages") || oo.report;
+
+	Board board;
+	if (!(s = open_board(a, board)))
+		return s;
+	if (a.has("eval") && !board.truth)
+		return {Error::Usage, "--eval needs the simulated head (the real one has no ground truth)"};
+	Calibrated c;
+	if (!(s = load_calibrated(a, board.head.camera_model.width, board.head.camera_model.height, c)))
+		return s;
+
+	ScanOptions so;
+	if (!(s = calib::render_pattern(c.cal->pattern, c.cal->profile, so.pattern)))
+		return s;
+	ScanResult r;
+	ScanStats st;
+	info(a, "scan: " + board.name + " head (" + board.source + ")");
+	if (!(s = run_scan(board.head, so, decode_with(c.decoder, stages), r, &st)))
+		return s.context("scan");
+	r.source = board.source;
+	std::vector<std::string> written;
+	OutputSummary sum;
+	if (!(s = finish_result(c, r, oo, a.str("out"), &written, &sum)))
+		return s;
+	Json j;
+	j.begin_object().str("board", board.name).str("source", board.source).str("out", a.str("out"));
+	j.integer("valid_pixels", r.decode.valid).integer("points", long(sum.vertices));
+	j.num("frame_after_pattern_ms", (st.frame_ns - st.on_ns) / 1e6).boolean("by_trigger", st.by_trigger);
+	j.integer("stale_skipped", st.stale).integer("dropped_retried", st.dropped);
+	char line[160];
+	std::snprintf(line, sizeof line, "scan: %ld valid pixels, %zu points; frame exposed %.1f ms after the pattern was on",
+		      r.decode.valid, sum.vertices, (st.frame_ns - st.on_ns) / 1e6);
+	info(a, line);
+	if (a.has("eval")) {
+		cv::Mat truth, lit;
+		if (!(s = board.truth(so.pattern, truth, lit)))
+			return s;
+		HeightErrors e;
+		if (!(s = height_errors(r.height_mm, truth, lit, e)))
+			return s;
+		report_errors(a, board.source.substr(board.source.rfind('/') + 1), e, &j);
+	}
+	j.begin_array("files");
+	for (const auto &f : written)
+		j.str(nullptr, f);
+	j.end_array().end_object();
+	if (a.json)
+		std::printf("%s\n", j.text().c_str());
+	info(a, "scan: wrote " + std::to_string(written.size()) + " files to " + a.str("out"));
+	return Status::ok();
+}
+
+} // namespace
+
+FRINGE_COMMAND("scan", "scan once on a head: pattern, capture, decode, heights, files", usage(), run);
+
+} // namespace fringe::cli

@@ -1,0 +1,50 @@
+#include "result_common.hpp"
+
+#include <cstdio>
+
+namespace fringe::cli {
+
+Status load_calibrated(const Args &a, uint32_t width, uint32_t height, Calibrated &out)
+{
+	if (!a.has("calib"))
+		return {Error::Usage, "--calib FILE is required (make one with fringe calibrate)"};
+	long threads;
+	Status s = a.integer("threads", 0, 0, 256, threads);
+	if (!s)
+		return s;
+	out.cal = std::make_unique<calib::Calibration>();
+	if (!(s = calib::load(a.str("calib"), *out.cal, width, height)))
+		return s;
+	return calib::make_decoder(*out.cal, out.decoder, unsigned(threads));
+}
+
+Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &opt, const std::string &dir,
+		     std::vector<std::string> *written, OutputSummary *summary)
+{
+	if (r.decode.valid == 0)
+		return {Error::NoFringes, (r.source.empty() ? std::string("frame") : r.source) +
+						  ": no pixel could be decoded (black, saturated, out of focus, or "
+						  "not lit by this calibration's pattern); nothing written"};
+	Status s = calib::apply(*c.cal, r);
+	if (!s || dir.empty())
+		return s;
+	return write_outputs(r, opt, dir, written, summary);
+}
+
+void report_errors(const Args &a, const std::string &name, const HeightErrors &e, Json *j)
+{
+	char line[256];
+	std::snprintf(line, sizeof line,
+		      "%-14s mean %+.3f  mean-abs %.3f  rms %.3f  p95 %.3f  max %.3f mm  coverage %.1f %%  gross %.2f %%",
+		      name.c_str(), e.mean_mm, e.mean_abs_mm, e.rms_mm, e.p95_mm, e.max_mm, 100 * e.coverage,
+		      100 * e.gross_rate);
+	info(a, line);
+	if (j) {
+		j->begin_object("accuracy").str("scene", name).num("mean_mm", e.mean_mm).num("mean_abs_mm", e.mean_abs_mm);
+		j->num("rms_mm", e.rms_mm).num("p95_mm", e.p95_mm).num("max_mm", e.max_mm);
+		j->num("coverage", e.coverage).num("gross_rate", e.gross_rate).integer("valid", e.valid);
+		j->integer("lit_seen", e.lit_seen).end_object();
+	}
+}
+
+} // namespace fringe::cli

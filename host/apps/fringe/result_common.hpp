@@ -1,0 +1,36 @@
+// What `fringe decode`, `scan` and `stream` share: loading the calibration
+// and its decoder, and turning a decoded frame into heights, points, files
+// and an accuracy summary.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "calib/calibration.hpp"
+#include "cli.hpp"
+#include "core/decoder.hpp"
+#include "core/json.hpp"
+#include "core/metrics.hpp"
+#include "io/outputs.hpp"
+
+namespace fringe::cli {
+
+// The calibration (--calib FILE, required) checked against the camera size
+// (0 = do not check), and a decoder for it (--threads N, default every core).
+struct Calibrated {
+	std::unique_ptr<calib::Calibration> cal;
+	Decoder decoder;
+};
+Status load_calibrated(const Args &a, uint32_t width, uint32_t height, Calibrated &out);
+
+// Heights and points from the decode (calib::apply), then the output files
+// into dir (unless dir is empty). A frame in which nothing decodes is
+// Error::NoFringes, and no file is written for it.
+Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &opt, const std::string &dir,
+		     std::vector<std::string> *written, OutputSummary *summary);
+
+// Prints errors as text (stderr) and adds them to j (if given) as an object.
+void report_errors(const Args &a, const std::string &name, const HeightErrors &e, Json *j);
+
+} // namespace fringe::cli
