@@ -60,12 +60,13 @@ unsigned thread_count(const RenderSettings &r)
 	return h == 0 ? 1 : std::min(h, 64u);
 }
 
+// One camera sample (32 bytes: a frame's centre samples are kept for the edge pass).
 struct Sample {
-	int obj = -1;        // object index, -1 = nothing
+	int16_t obj = -1;      // object index, -1 = nothing
 	bool lit = false;
-	double t = 0;        // ray distance, mm
-	double z = 0;        // height of the hit, mm
-	double pu = 0, pv = 0; // projector pixel (lit only)
+	float t = 0;           // ray distance, mm
+	float z = 0;           // height of the hit, mm
+	float pu = 0, pv = 0;  // projector pixel (lit only)
 	Eigen::Vector3f rad = Eigen::Vector3f::Zero(); // R, G, B in DN
 };
 
@@ -97,7 +98,7 @@ public:
 			Hit h;
 			if (shapes_[i]->intersect(r, 1e-6, best.t, h)) {
 				best = h;
-				s.obj = static_cast<int>(i);
+				s.obj = static_cast<int16_t>(i);
 			}
 		}
 		if (s.obj < 0)
@@ -106,15 +107,15 @@ public:
 		Vec3 n = best.n;
 		if (n.dot(r.d) > 0)
 			n = -n;
-		s.t = best.t;
-		s.z = X.z();
+		s.t = static_cast<float>(best.t);
+		s.z = static_cast<float>(X.z());
 		const Eigen::Vector3d &alb = sc_.objects[s.obj].albedo;
 		Eigen::Vector3d rad = sc_.radiometry.ambient.cwiseProduct(alb);
 		double cosi = 0, pu = 0, pv = 0;
 		if (lit(X, n, cosi, pu, pv)) {
 			s.lit = true;
-			s.pu = pu;
-			s.pv = pv;
+			s.pu = static_cast<float>(pu);
+			s.pv = static_cast<float>(pv);
 			Eigen::Vector3d p = pattern(pu, pv);
 			Eigen::Vector3d cam_rgb = sc_.radiometry.crosstalk * p;
 			if (sc_.radiometry.lambert)
@@ -289,10 +290,10 @@ Status render_radiance(const Scene &sc, const RgbImage &pattern, cv::Mat &radian
 		for (int y = 0; y < H; y++)
 			for (int x = 0; x < W; x++) {
 				const Sample &c = centre[static_cast<size_t>(y) * W + x];
-				gt->height_mm.at<float>(y, x) = c.obj >= 0 ? static_cast<float>(c.z) : kNaN;
+				gt->height_mm.at<float>(y, x) = c.obj >= 0 ? c.z : kNaN;
 				gt->lit_seen.at<uint8_t>(y, x) = c.lit ? 255 : 0;
-				gt->proj_col.at<float>(y, x) = c.lit ? static_cast<float>(c.pu) : kNaN;
-				gt->proj_row.at<float>(y, x) = c.lit ? static_cast<float>(c.pv) : kNaN;
+				gt->proj_col.at<float>(y, x) = c.lit ? c.pu : kNaN;
+				gt->proj_row.at<float>(y, x) = c.lit ? c.pv : kNaN;
 				gt->object.at<uint8_t>(y, x) = static_cast<uint8_t>(c.obj + 1);
 			}
 	}
