@@ -1,0 +1,143 @@
+// fringe stream: continuous capture and decode on a head, with frame rate,
+// latency and dropped-frame counts; writes every Nth result or the latest.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <vector>
+
+#include "boards.hpp"
+#include "result_common.hpp"
+#include "session/decode_fn.hpp"
+#include "session/scan_session.hpp"
+
+namespace fringe::cli {
+namespace {
+
+std::atomic<bool> g_stop{false}; // set by SIGINT/SIGTERM: the stream ends after the current frame
+void on_signal(int) { g_stop = true; }
+
+std::string usage()
+{
+	return std::string("usage: fringe stream --calib FILE [--frames N] [--out DIR] [options]\n\n"
+			   "Shows the pattern once and decodes frames continuously (Ctrl-C stops after the\n"
+			   "current frame). Prints frames per second, latency (exposure start to heights\n"
+			   "ready) and dropped frames. With --out, writes every Nth result (--every N) into\n"
+			   "DIR/frame_<sequence>/, or with --latest replaces DIR/latest/ each time.\n\n"
+			   "options:\n"
+			   "  --calib FILE             calibration file (fringe calibrate)\n"
+			   "  --frames N               stop after N results (default: until interrupted)\n"
+			   "  --out DIR                write results here\n"
+			   "  --every N                write every Nth result (default 10)\n"
+			   "  --latest                 keep only the latest result, in DIR/latest/\n"
+			   "  --threads N              decode threads (default: every core)\n") +
+	       board_options_help() + output_options_help() +
+	       "\nexample:\n"
+	       "  fringe stream --board sim --calib out/demo/calib.yaml --frames 100 --out out/stream --latest\n";
+}
+
+int64_t now_ns()
+{
+	timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+Status run(const Args &a)
+{
+	std::vector<std::string> known = {"calib", "frames", "out", "every", "latest", "threads"};
+	for (const auto &k : board_option_keys())
+		known.push_back(k);
+	for (const auto &k : output_option_keys())
+		known.push_back(k);
+	Status s = a.only(known);
+	if (!s)
+		return s;
+	long frames, every;
+	if (!(s = a.integer("frames", 0, 0, 100000000, frames)) || !(s = a.integer("every", 10, 1, 1000000, every)))
+		return s;
+	OutputOptions oo;
+	if (!(s = parse_output_options(a.opts_, oo)))
+		return s;
+	const std::string out = a.str("out");
+	const bool latest = a.has("latest");
+	if (latest && out.empty())
+		return {Error::Usage, "--latest needs --out DIR"};
+
+	Board board;
+	if (!(s = open_board(a, board)))
+		return s;
+	Calibrated c;
+	if (!(s = load_calibrated(a, board.head.camera_model.width, board.head.camera_model.height, c)))
+		return s;
+	ScanOptions so;
+	if (!(s = calib::render_pattern(c.cal->pattern, c.cal->profile, so.pattern)))
+		return s;
+	so.count = unsigned(frames);
+	g_stop = false;
+	so.stop = [] { return g_stop.load(); };
+	std::signal(SIGINT, on_signal);
+	std::signal(SIGTERM, on_signal);
+
+	long n = 0, no_fringes = 0, written_sets = 0;
+	std::vector<double> latency_ms;
+	const int64_t t0 = now_ns();
+	auto on_result = [&](const ScanResult &res, const ScanStats &st) -> Status {
+		n++;
+		ScanResult r = res;
+		std::string dir;
+		if (!out.empty() && (latest || (n - 1) % every == 0))
+			dir = latest ? out + "/latest" : out + "/frame_" + std::to_string(r.sequence);
+		Status fs = finish_result(c, r, oo, dir, nullptr, nullptr);
+		if (fs.code() == Error::NoFringes) {
+			no_fringes++; // reported, not fatal: the next frame may be fine
+		} else if (!fs) {
+			return fs;
+		} else if (!dir.empty()) {
+			written_sets++;
+		}
+		const int64_t t = now_ns();
+		latency_ms.push_back((t - r.timestamp_ns) / 1e6);
+		double secs = (t - t0) / 1e9;
+		char line[200];
+		std::snprintf(line, sizeof line, "stream: frame %ld  %.1f fps  latency %.0f ms  dropped %u  stale %u%s", n,
+			      n / std::max(secs, 1e-9), latency_ms.back(), st.dropped, st.stale,
+			      fs.code() == Error::NoFringes ? "  (no fringes)" : "");
+		progress(a, line);
+		return Status::ok();
+	};
+	ScanStats last;
+	s = run_stream(board.head, so, decode_with(c.decoder, false), [&](const ScanResult &r, const ScanStats &st) {
+		last = st;
+		return on_result(r, st);
+	});
+	std::signal(SIGINT, SIG_DFL);
+	std::signal(SIGTERM, SIG_DFL);
+	if (!a.quiet)
+		std::fprintf(stderr, "\n");
+	double secs = (now_ns() - t0) / 1e9;
+	std::vector<double> lat = latency_ms;
+	std::sort(lat.begin(), lat.end());
+	double med = lat.empty() ? 0 : lat[lat.size() / 2];
+	Json j;
+	j.begin_object().str("board", board.name).integer("frames", n).num("seconds", secs);
+	j.num("fps", n / std::max(secs, 1e-9)).num("latency_median_ms", med);
+	j.integer("dropped", last.dropped).integer("stale", last.stale).integer("no_fringes", no_fringes);
+	j.integer("written", written_sets).boolean("ok", s.is_ok()).end_object();
+	if (a.json)
+		std::printf("%s\n", j.text().c_str());
+	char line[200];
+	std::snprintf(line, sizeof line,
+		      "stream: %ld frames in %.1f s (%.1f fps), median latency %.0f ms, %u dropped, %ld without fringes",
+		      n, secs, n / std::max(secs, 1e-9), med, last.dropped, no_fringes);
+	info(a, line);
+	return s.context("stream");
+}
+
+} // namespace
+
+FRINGE_COMMAND("stream", "capture and decode continuously; fps, latency, dropped frames", usage(), run);
+
+} // namespace fringe::cli
