@@ -1,0 +1,51 @@
+/* Error strings, version, build information. */
+#include "internal.h"
+
+FRINGE_API const char *fringe_strerror(int err)
+{
+	switch (err) {
+	case FRINGE_OK:
+		return "success";
+	case FRINGE_ERR_INVAL:
+		return "invalid argument";
+	case FRINGE_ERR_NOMEM:
+		return "workspace too small";
+	case FRINGE_ERR_RANGE:
+		return "configuration out of the De Bruijn sequence's range";
+	case FRINGE_ERR_FORMAT:
+		return "unsupported pixel format";
+	case FRINGE_ERR_CORRUPT:
+		return "table or description fails its checks";
+	case FRINGE_ERR_NOFRINGE:
+		return "no usable fringes";
+	default:
+		return "unknown error";
+	}
+}
+
+FRINGE_API uint32_t fringe_version(void)
+{
+	return FRINGE_VERSION;
+}
+
+FRINGE_API const char *fringe_simd_arch(void)
+{
+	/* Only the C reference path exists so far. */
+	return "c";
+}
+
+uint32_t fringe__ipow(uint32_t k, uint32_t n)
+{
+	uint32_t r = 1;
+
+	while (n--)
+		r *= k;
+	return r;
+}
+
+size_t fringe__table_bytes(void)
+{
+	return sizeof(fringe__acos_coarse_turn16) + sizeof(fringe__acos_fine_turn16) + sizeof(fringe__rcos_q15) +
+	       sizeof(fringe__recip_hue) + sizeof(fringe__recip_sat) + sizeof(fringe__gauss_q15) +
+	       sizeof(fringe__height_g_q30);
+}

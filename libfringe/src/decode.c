@@ -1,0 +1,579 @@
+/*
+ * The decoder: configuration, workspace and the per-line pipeline
+ * (fringe/decode.h). Per line:
+ *   gather + HSV + classify -> low-pass V -> extrema -> demod (N, phase)
+ *   -> fringes and colour votes -> order chain -> per-pixel outputs.
+ */
+#include "internal.h"
+
+#define DEFAULT_SIGMA_Q16 7864u /* 0.12 * 65536 = 7864.3 (method.md section 9) */
+#define DEFAULT_PROMINENCE 8
+#define DEFAULT_MODULATION_MIN 16
+#define DEFAULT_SATURATION_MAX 254
+
+static uint32_t bpp_of(uint32_t format)
+{
+	return format == FRINGE_FMT_GREY8 ? 1u : (format == FRINGE_FMT_RGB888 || format == FRINGE_FMT_BGR888) ? 3u : 0u;
+}
+
+FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct fringe_decode_config *cfg)
+{
+	struct fringe__classifier cls;
+	struct fringe_decode_config *c;
+	const struct fringe_pattern *pat;
+	uint32_t i, j, w, sigma_px;
+	int r;
+
+	if (!dec || !cfg)
+		return FRINGE_ERR_INVAL;
+	memset(dec, 0, sizeof(*dec));
+	dec->cfg = *cfg;
+	c = &dec->cfg;
+	if (c->width == 0 || c->height == 0 || c->orientation > FRINGE_HORIZONTAL || c->mode > FRINGE_MODE_GREY ||
+	    c->demod > FRINGE_DEMOD_LINEAR || c->period_q16 < (2u << 16) || c->period_q16 > (65535u << 16))
+		return FRINGE_ERR_INVAL;
+	if (c->demod == FRINGE_DEMOD_DEFAULT)
+		c->demod = fringe__demod_default();
+	if (c->sigma_q16 == 0)
+		c->sigma_q16 = DEFAULT_SIGMA_Q16;
+	if (c->prominence_u8 == 0)
+		c->prominence_u8 = DEFAULT_PROMINENCE;
+	if (c->modulation_min == 0)
+		c->modulation_min = DEFAULT_MODULATION_MIN;
+	if (c->saturation_max == 0)
+		c->saturation_max = DEFAULT_SATURATION_MAX;
+	if (c->edge_guard == 0)
+		c->edge_guard = 1;
+	dec->line_len = c->orientation == FRINGE_VERTICAL ? c->width : c->height;
+	dec->lines = c->orientation == FRINGE_VERTICAL ? c->height : c->width;
+	/* sigma in px: fraction (16.16) times period (16.16) */
+	sigma_px = (uint32_t)FRINGE__MIN(((uint64_t)c->sigma_q16 * c->period_q16) >> 16, 0xFFFFFFFFull);
+	dec->taps = fringe__gauss_kernel(sigma_px, dec->kernel_q15);
+
+	if (c->mode == FRINGE_MODE_GREY)
+		return 0;
+	pat = c->pattern;
+	if (!pat)
+		return FRINGE_ERR_INVAL;
+	r = fringe_pattern_check(pat);
+	if (r == FRINGE_ERR_INVAL)
+		return FRINGE_ERR_CORRUPT;
+	if (r < 0)
+		return r;
+	if (c->classify.k && c->classify.k != pat->k)
+		return FRINGE_ERR_INVAL;
+	r = fringe__classifier_init(&cls, &c->classify, (const uint8_t(*)[3])pat->colors, pat->k);
+	if (r < 0)
+		return r;
+	c->classify.k = (uint8_t)cls.k;
+	for (i = 0; i < cls.k; i++)
+		c->classify.centre_turn16[i] = cls.centre[i];
+	c->classify.sat_min = cls.sat_min;
+	c->classify.val_min = cls.val_min;
+	c->classify.max_dist_turn16 = cls.max_dist;
+	dec->windows = fringe__ipow(pat->k, pat->n);
+	for (i = 0; i < dec->windows; i++)
+		dec->window_pos[i] = 0xFFFF;
+	for (i = 0; i + pat->n <= pat->count; i++) {
+		for (w = 0, j = 0; j < pat->n; j++)
+			w = w * pat->k + pat->seq[i + j];
+		if (dec->window_pos[w] != 0xFFFF)
+			return FRINGE_ERR_RANGE;
+		dec->window_pos[w] = (uint16_t)i;
+	}
+	return 0;
+}
+
+/* Workspace layout for one line of len pixels (every block 8-aligned). */
+struct layout {
+	size_t v_pad, code, pflag, mod, vf, norm, wrapped, ext_pos, ext_val, ext_max, fr, cand, bp, total;
+	uint32_t fr_max;
+};
+
+#define ALIGN8(x) (((x) + 7u) & ~(size_t)7u)
+
+static void layout_of(uint32_t len, uint32_t taps, struct layout *l)
+{
+	size_t o = 0;
+
+	l->fr_max = len / 2u + 2u;
+	l->v_pad = o;
+	o = ALIGN8(o + len + taps);
+	l->code = o;
+	o = ALIGN8(o + len);
+	l->pflag = o;
+	o = ALIGN8(o + len);
+	l->mod = o;
+	o = ALIGN8(o + len);
+	l->vf = o;
+	o = ALIGN8(o + 2u * len);
+	l->norm = o;
+	o = ALIGN8(o + 2u * len);
+	l->wrapped = o;
+	o = ALIGN8(o + 2u * len);
+	l->ext_pos = o;
+	o = ALIGN8(o + 4u * (len + 1u));
+	l->ext_val = o;
+	o = ALIGN8(o + 2u * (len + 1u));
+	l->ext_max = o;
+	o = ALIGN8(o + len + 1u);
+	l->fr = o;
+	o = ALIGN8(o + sizeof(struct fringe__fringe) * l->fr_max);
+	l->cand = o;
+	o = ALIGN8(o + 4u * l->fr_max);
+	l->bp = o;
+	o = ALIGN8(o + (size_t)FRINGE__ORDER_STATES * l->fr_max);
+	l->total = o;
+}
+
+FRINGE_API size_t fringe_decode_workspace_size(const struct fringe_decoder *dec)
+{
+	struct layout l;
+
+	if (!dec || dec->line_len == 0)
+		return 0;
+	layout_of(dec->line_len, dec->taps, &l);
+	return l.total;
+}
+
+/* Reads line `line` of img into v_pad (with edge padding of r samples on
+ * each side); in colour mode also classifies each pixel and marks
+ * saturated ones (pflag bit 0). */
+static void gather(const struct fringe_decoder *dec, const struct fringe__classifier *cls, const struct fringe_image *img,
+		   uint32_t line, uint8_t *v_pad, uint8_t *code, uint8_t *pflag)
+{
+	const struct fringe_decode_config *c = &dec->cfg;
+	uint32_t len = dec->line_len, r = dec->taps / 2u, bpp = bpp_of(img->format), j, step;
+	uint32_t ri = img->format == FRINGE_FMT_BGR888 ? 2u : 0u, bi = 2u - ri, sat = c->saturation_max;
+	const uint8_t *p;
+	uint8_t *v = v_pad + r;
+
+	if (c->orientation == FRINGE_VERTICAL) {
+		p = img->data + (size_t)line * img->stride;
+		step = bpp;
+	} else {
+		p = img->data + (size_t)line * bpp;
+		step = img->stride;
+	}
+	if (bpp == 1) {
+		for (j = 0; j < len; j++, p += step) {
+			v[j] = p[0];
+			pflag[j] = p[0] >= sat;
+			code[j] = FRINGE_CODE_UNKNOWN;
+		}
+	} else if (!cls) {
+		for (j = 0; j < len; j++, p += step) {
+			uint32_t m = FRINGE__MAX(FRINGE__MAX(p[0], p[1]), p[2]);
+
+			v[j] = (uint8_t)m;
+			pflag[j] = m >= sat;
+			code[j] = FRINGE_CODE_UNKNOWN;
+		}
+	} else {
+		for (j = 0; j < len; j++, p += step) {
+			uint16_t h;
+			uint8_t s, vv;
+
+			fringe__hsv(p[ri], p[1], p[bi], &h, &s, &vv);
+			v[j] = vv;
+			pflag[j] = vv >= sat;
+			code[j] = fringe__classify(cls, h, s, vv);
+		}
+	}
+	for (j = 0; j < r; j++) {
+		v_pad[j] = v[0];
+		v[len + j] = v[len - 1];
+	}
+}
+
+/* Splits the line into fringes (trough to trough, plus partial ones at the
+ * ends), checks their width and modulation, and votes their colour. */
+static uint32_t make_fringes(const struct fringe_decoder *dec, const int32_t *pos, const uint16_t *val,
+			     const uint8_t *is_max, uint32_t ne, const uint8_t *code, const uint8_t *pflag,
+			     const uint16_t *norm, struct fringe__fringe *fr)
+{
+	const struct fringe_decode_config *c = &dec->cfg;
+	uint32_t len = dec->line_len, nf = 0, m, j, kk = c->classify.k, i;
+	/* widths in px * 256 against the period P (16.16 >> 8): half in [0.2, 1.0] P,
+	 * whole in [0.45, 1.8] P */
+	uint32_t P8 = c->period_q16 >> 8;
+	uint32_t half_min = P8 / 5u, half_max = P8, whole_min = P8 * 9u / 20u, whole_max = P8 * 9u / 5u;
+	uint32_t mod_min = (uint32_t)c->modulation_min << 8;
+
+	for (m = 0; m < ne; m++) {
+		uint32_t a, b, e, counts[FRINGE_MAX_K], best, second, bi;
+		bool good = true;
+		struct fringe__fringe *f;
+
+		if (is_max[m] && m != 0)
+			continue;
+		if (m + 1 >= ne)
+			break; /* a last minimum bounds no pixel */
+		/* extrema of this fringe: a = its first, e = its last */
+		a = m;
+		if (is_max[m]) {
+			e = m + 1; /* leading partial: max -> min */
+		} else {
+			e = m + 2 < ne ? m + 2 : m + 1;
+		}
+		f = &fr[nf++];
+		f->j0 = ((uint32_t)pos[a] + 255u) >> 8;
+		f->j1 = FRINGE__MIN(((uint32_t)pos[e] + 255u) >> 8, len);
+		f->partial = (uint8_t)(e - a == 1);
+		f->order = -1;
+		f->proven = f->edge = 0;
+		for (b = a; b < e; b++) {
+			uint32_t w = (uint32_t)(pos[b + 1] - pos[b]);
+			uint32_t mv = val[b] > val[b + 1] ? val[b] - val[b + 1] : val[b + 1] - val[b];
+
+			if (w < half_min || w > half_max || mv < mod_min)
+				good = false;
+		}
+		if (e - a == 2) {
+			uint32_t w = (uint32_t)(pos[e] - pos[a]);
+
+			if (w < whole_min || w > whole_max)
+				good = false;
+		}
+		/* colour vote over the central pixels (N > 1/2) */
+		for (i = 0; i < kk; i++)
+			counts[i] = 0;
+		for (j = f->j0; j < f->j1; j++)
+			if (norm[j] > 16384 && code[j] < kk && !pflag[j])
+				counts[code[j]]++;
+		best = second = 0;
+		bi = 0;
+		for (i = 0; i < kk; i++) {
+			if (counts[i] > best) {
+				second = best;
+				best = counts[i];
+				bi = i;
+			} else if (counts[i] > second) {
+				second = counts[i];
+			}
+		}
+		f->code = best >= 2 && best > 2u * second ? (uint8_t)bi : FRINGE_CODE_UNKNOWN;
+		f->good = (uint8_t)good;
+	}
+	return nf;
+}
+
+/* Adds the optional correction table to a wrapped phase: correction in
+ * turn16, interpolated between entries i = w >> 8 and i + 1 (mod 256). */
+static int32_t corrected(const int16_t *corr, uint32_t w)
+{
+	uint32_t i = w >> 8, fr = w & 255u;
+	int32_t a, b;
+
+	if (!corr)
+		return (int32_t)w;
+	a = corr[i];
+	b = corr[(i + 1u) & (FRINGE_PHASE_CORR_SIZE - 1u)];
+	return (int32_t)w + a + (((b - a) * (int32_t)fr + 128) >> 8);
+}
+
+static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe__classifier *cls,
+			   const struct fringe_image *img, uint32_t line, uint8_t *ws, const struct layout *l,
+			   const struct fringe_decode_out *out)
+{
+	const struct fringe_decode_config *c = &dec->cfg;
+	uint32_t len = dec->line_len, ne, nf = 0, j, jf, je, fi, kk = c->classify.k;
+	uint8_t *v_pad = ws + l->v_pad, *code = ws + l->code, *pflag = ws + l->pflag, *mod = ws + l->mod;
+	uint16_t *vf = (uint16_t *)(void *)(ws + l->vf), *norm = (uint16_t *)(void *)(ws + l->norm);
+	uint16_t *wrapped = (uint16_t *)(void *)(ws + l->wrapped), *ext_val = (uint16_t *)(void *)(ws + l->ext_val);
+	int32_t *ext_pos = (int32_t *)(void *)(ws + l->ext_pos);
+	uint8_t *ext_max = ws + l->ext_max;
+	struct fringe__fringe *fr = (struct fringe__fringe *)(void *)(ws + l->fr);
+	bool grey = c->mode == FRINGE_MODE_GREY;
+	size_t idx0, istep;
+	int32_t valid = 0;
+
+	gather(dec, grey ? NULL : cls, img, line, v_pad, code, pflag);
+	fringe__filter_q8(v_pad, len, dec->kernel_q15, dec->taps, vf);
+	ne = fringe__extrema(vf, len, (uint32_t)c->prominence_u8 << 8, ext_pos, ext_val, ext_max);
+	fringe__demod_line(vf, len, ext_pos, ext_val, ext_max, ne, c->demod, FRINGE__EXT_ZONE_TURN16, norm, wrapped,
+			   mod, &jf, &je);
+	if (!grey && je > jf) {
+		nf = make_fringes(dec, ext_pos, ext_val, ext_max, ne, code, pflag, norm, fr);
+		fringe__order_line(c->pattern, dec->window_pos, fr, nf,
+				   c->edge_guard == FRINGE_EDGE_GUARD_OFF ? 0u : c->edge_guard,
+				   (int32_t *)(void *)(ws + l->cand), ws + l->bp);
+	}
+
+	if (c->orientation == FRINGE_VERTICAL) {
+		idx0 = (size_t)line * c->width;
+		istep = 1;
+	} else {
+		idx0 = line;
+		istep = c->width;
+	}
+	fi = 0;
+	for (j = 0; j < len; j++) {
+		size_t o = idx0 + j * istep;
+		uint32_t fl = 0, ph = FRINGE_PHASE_INVALID, ord = FRINGE_ORDER_UNKNOWN;
+		bool inside = j >= jf && j < je;
+		uint32_t q = inside ? mod[j] : 0, w = inside ? wrapped[j] : 0, n = inside ? norm[j] : 0;
+
+		if (!inside)
+			fl |= FRINGE_PX_EDGE;
+		if (pflag[j])
+			fl |= FRINGE_PX_SATURATED;
+		if (inside && q < c->modulation_min)
+			fl |= FRINGE_PX_DARK;
+		if (!grey && inside) {
+			const struct fringe__fringe *f;
+
+			while (fi + 1 < nf && j >= fr[fi].j1)
+				fi++;
+			f = nf ? &fr[fi] : NULL;
+			if (!f || j < f->j0 || j >= f->j1 || !f->proven) {
+				fl |= FRINGE_PX_NO_ORDER;
+			} else {
+				ord = (uint32_t)f->order;
+				if (f->edge)
+					fl |= FRINGE_PX_EDGE;
+				/* pixel-level colour check away from the troughs */
+				if (code[j] < kk && code[j] != f->code && n >= 8192)
+					fl |= FRINGE_PX_NO_ORDER;
+			}
+		}
+		if (fl == 0) {
+			int64_t a = ((int64_t)(grey ? 0u : ord) << 16) + corrected(c->phase_corr_turn16, w);
+
+			if (a >= 0 && a < (int64_t)FRINGE_PHASE_INVALID) {
+				fl = FRINGE_PX_VALID;
+				ph = (uint32_t)a;
+				w = (uint32_t)a & 0xFFFFu;
+				valid++;
+			} else {
+				fl = FRINGE_PX_EDGE;
+			}
+		}
+		if (out->phase_q16)
+			out->phase_q16[o] = ph;
+		if (out->flags)
+			out->flags[o] = (uint8_t)fl;
+		if (out->quality)
+			out->quality[o] = (uint8_t)q;
+		if (out->code)
+			out->code[o] = code[j];
+		if (out->norm_q15)
+			out->norm_q15[o] = (uint16_t)n;
+		if (out->wrapped_turn16)
+			out->wrapped_turn16[o] = (uint16_t)w;
+		if (out->order)
+			out->order[o] = (uint16_t)ord;
+	}
+	return valid;
+}
+
+FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const struct fringe_image *img,
+				       uint32_t line0, uint32_t line1, void *work, size_t work_size,
+				       const struct fringe_decode_out *out)
+{
+	struct fringe__classifier cls;
+	struct layout l;
+	uint32_t line, bpp, i;
+	int32_t total = 0;
+
+	if (!dec || !img || !out || !img->data || dec->line_len == 0 || line0 > line1 || line1 > dec->lines)
+		return FRINGE_ERR_INVAL;
+	if (img->width != dec->cfg.width || img->height != dec->cfg.height)
+		return FRINGE_ERR_INVAL;
+	bpp = bpp_of(img->format);
+	if (bpp == 0 || (dec->cfg.mode == FRINGE_MODE_COLOUR && bpp != 3))
+		return FRINGE_ERR_FORMAT;
+	if (img->stride < img->width * bpp)
+		return FRINGE_ERR_INVAL;
+	if (!work || ((uintptr_t)work & 7u))
+		return FRINGE_ERR_INVAL;
+	layout_of(dec->line_len, dec->taps, &l);
+	if (work_size < l.total)
+		return FRINGE_ERR_NOMEM;
+	if (dec->cfg.mode == FRINGE_MODE_COLOUR) {
+		cls.k = dec->cfg.classify.k;
+		for (i = 0; i < cls.k; i++)
+			cls.centre[i] = dec->cfg.classify.centre_turn16[i];
+		cls.sat_min = dec->cfg.classify.sat_min;
+		cls.val_min = dec->cfg.classify.val_min;
+		cls.max_dist = dec->cfg.classify.max_dist_turn16;
+	}
+	for (line = line0; line < line1; line++)
+		total += decode_line(dec, &cls, img, line, (uint8_t *)work, &l, out);
+	return total;
+}
+
+/* --- period estimate ----------------------------------------------------- */
+
+struct period_layout {
+	size_t v_pad, vf, pos, val, max, sp, hist, total;
+};
+
+#define PERIOD_TAPS_MAX 7 /* sigma 1 px -> 7 taps */
+
+static void period_layout_of(uint32_t len, struct period_layout *l)
+{
+	size_t o = 0;
+
+	l->v_pad = o;
+	o = ALIGN8(o + len + PERIOD_TAPS_MAX);
+	l->vf = o;
+	o = ALIGN8(o + 2u * len);
+	l->pos = o;
+	o = ALIGN8(o + 4u * (len + 1u));
+	l->val = o;
+	o = ALIGN8(o + 2u * (len + 1u));
+	l->max = o;
+	o = ALIGN8(o + len + 1u);
+	l->sp = o;
+	o = ALIGN8(o + 4u * (len / 2u + 2u));
+	l->hist = o;
+	o = ALIGN8(o + 4u * (len + 1u));
+	l->total = o;
+}
+
+FRINGE_API size_t fringe_estimate_period_workspace_size(uint32_t line_len)
+{
+	struct period_layout l;
+
+	if (line_len == 0)
+		return 0;
+	period_layout_of(line_len, &l);
+	return l.total;
+}
+
+/* k-th smallest of a[0..n) (0-based), reordering a (quickselect). */
+static int32_t select_kth(int32_t *a, uint32_t n, uint32_t k)
+{
+	uint32_t lo = 0, hi = n - 1;
+
+	while (lo < hi) {
+		int32_t pivot = a[lo + (hi - lo) / 2], t;
+		uint32_t i = lo, j = hi;
+
+		while (i <= j) {
+			while (a[i] < pivot)
+				i++;
+			while (a[j] > pivot)
+				j--;
+			if (i <= j) {
+				t = a[i];
+				a[i] = a[j];
+				a[j] = t;
+				i++;
+				if (j == 0)
+					break;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			break;
+	}
+	return a[k];
+}
+
+/* Median trough spacing of one line (px * 256), or -1 with fewer than 4 fringes. */
+static int32_t line_period(const struct fringe_image *img, uint32_t orientation, uint32_t line, uint32_t len,
+			   const uint16_t *kernel, uint32_t taps, uint8_t *ws, const struct period_layout *l)
+{
+	uint32_t bpp = bpp_of(img->format), r = taps / 2u, j, step, ne, nm = 0, m, mx;
+	uint8_t *v_pad = ws + l->v_pad, *v = v_pad + r, *is_max = ws + l->max;
+	uint16_t *vf = (uint16_t *)(void *)(ws + l->vf), *val = (uint16_t *)(void *)(ws + l->val);
+	int32_t *pos = (int32_t *)(void *)(ws + l->pos), *sp = (int32_t *)(void *)(ws + l->sp), last = -1;
+	const uint8_t *p;
+
+	if (orientation == FRINGE_VERTICAL) {
+		p = img->data + (size_t)line * img->stride;
+		step = bpp;
+	} else {
+		p = img->data + (size_t)line * bpp;
+		step = img->stride;
+	}
+	for (j = 0; j < len; j++, p += step) {
+		mx = p[0];
+		if (bpp == 3)
+			mx = FRINGE__MAX(FRINGE__MAX(p[0], p[1]), p[2]);
+		v[j] = (uint8_t)mx;
+	}
+	for (j = 0; j < r; j++) {
+		v_pad[j] = v[0];
+		v[len + j] = v[len - 1];
+	}
+	fringe__filter_q8(v_pad, len, kernel, taps, vf);
+	ne = fringe__extrema(vf, len, DEFAULT_PROMINENCE << 8, pos, val, is_max);
+	for (m = 0; m < ne; m++) {
+		if (is_max[m])
+			continue;
+		if (last >= 0)
+			sp[nm++] = pos[m] - last;
+		last = pos[m];
+	}
+	if (nm < 4)
+		return -1;
+	return select_kth(sp, nm, (nm - 1) / 2);
+}
+
+FRINGE_API int fringe_estimate_period(const struct fringe_image *img, uint32_t orientation, void *work,
+				      size_t work_size, uint32_t *period_q16)
+{
+	struct period_layout l;
+	uint16_t kernel[FRINGE_MAX_TAPS];
+	uint32_t len, lines, taps, line, total = 0, rank, acc, b, bin = 0, sub, bpp;
+	uint32_t *hist;
+	int32_t e;
+
+	if (!img || !img->data || !work || !period_q16 || img->width == 0 || img->height == 0 ||
+	    orientation > FRINGE_HORIZONTAL || ((uintptr_t)work & 7u))
+		return FRINGE_ERR_INVAL;
+	bpp = bpp_of(img->format);
+	if (bpp == 0)
+		return FRINGE_ERR_FORMAT;
+	if (img->stride < img->width * bpp)
+		return FRINGE_ERR_INVAL;
+	len = orientation == FRINGE_VERTICAL ? img->width : img->height;
+	lines = orientation == FRINGE_VERTICAL ? img->height : img->width;
+	period_layout_of(len, &l);
+	if (work_size < l.total)
+		return FRINGE_ERR_NOMEM;
+	taps = fringe__gauss_kernel(1u << 16, kernel);
+	hist = (uint32_t *)(void *)((uint8_t *)work + l.hist);
+	/* pass 1: histogram of whole pixels */
+	memset(hist, 0, 4u * (len + 1u));
+	for (line = 0; line < lines; line++) {
+		e = line_period(img, orientation, line, len, kernel, taps, (uint8_t *)work, &l);
+		if (e < 0)
+			continue;
+		hist[FRINGE__MIN((uint32_t)e >> 8, len)]++;
+		total++;
+	}
+	if (total == 0)
+		return FRINGE_ERR_NOFRINGE;
+	rank = (total - 1) / 2;
+	for (acc = 0, b = 0; b <= len; b++) {
+		if (acc + hist[b] > rank) {
+			bin = b;
+			break;
+		}
+		acc += hist[b];
+	}
+	rank -= acc;
+	/* pass 2: the 1/256 px histogram inside that bin */
+	memset(hist, 0, 4u * 256u);
+	for (line = 0; line < lines; line++) {
+		e = line_period(img, orientation, line, len, kernel, taps, (uint8_t *)work, &l);
+		if (e < 0 || FRINGE__MIN((uint32_t)e >> 8, len) != bin)
+			continue;
+		hist[(uint32_t)e & 255u]++;
+	}
+	for (acc = 0, sub = 0; sub < 256; sub++) {
+		if (acc + hist[sub] > rank)
+			break;
+		acc += hist[sub];
+	}
+	*period_q16 = ((bin << 8) | (sub & 255u)) << 8;
+	return 0;
+}
