@@ -290,7 +290,7 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 
 	gather(dec, grey ? NULL : cls, img, line, v_pad, code, pflag);
 	fringe__filter_q8(v_pad, len, dec->kernel_q15, dec->taps, vf);
-	ne = fringe__extrema(vf, len, (uint32_t)c->prominence_u8 << 8, ext_pos, ext_val, ext_max);
+	ne = fringe__extrema(vf, len, (uint32_t)c->prominence_u8 << 8, c->period_q16, ext_pos, ext_val, ext_max);
 	fringe__demod_line(vf, len, ext_pos, ext_val, ext_max, ne, c->demod, FRINGE__EXT_ZONE_TURN16, norm, wrapped,
 			   mod, &jf, &je);
 	if (!grey && je > jf) {
@@ -504,7 +504,7 @@ static int32_t line_period(const struct fringe_image *img, uint32_t orientation,
 		v[len + j] = v[len - 1];
 	}
 	fringe__filter_q8(v_pad, len, kernel, taps, vf);
-	ne = fringe__extrema(vf, len, DEFAULT_PROMINENCE << 8, pos, val, is_max);
+	ne = fringe__extrema(vf, len, DEFAULT_PROMINENCE << 8, 0, pos, val, is_max);
 	for (m = 0; m < ne; m++) {
 		if (is_max[m])
 			continue;

@@ -164,14 +164,16 @@ void fringe__filter_q8(const uint8_t *v_pad, uint32_t len, const uint16_t *kerne
  * maxima and minima, each standing at least prom_q8 above (below) the
  * neighbouring opposite extrema. Positions in px * 256 (sub-pixel, by a
  * parabola through the three samples, or the middle of a plateau); values
- * are the parabola's vertex, q8. Extrema touching the line's ends are not
+ * from a sinusoid fit of period period_q16 (0: the parabola's vertex), q8. Extrema touching the line's ends are not
  * reported. Returns the count (at most len). */
-uint32_t fringe__extrema(const uint16_t *vf_q8, uint32_t len, uint32_t prom_q8, int32_t *pos_q8,
+uint32_t fringe__extrema(const uint16_t *vf_q8, uint32_t len, uint32_t prom_q8, uint32_t period_q16, int32_t *pos_q8,
 			 uint16_t *val_q8, uint8_t *is_max);
 
 /* Half-width of the near-extremum zone of FRINGE_DEMOD_EXTREMA, turn16
  * (phase from the extremum); chosen by measurement, see demod.c. */
-#define FRINGE__EXT_ZONE_TURN16 8192
+#ifndef FRINGE__EXT_ZONE_TURN16
+#define FRINGE__EXT_ZONE_TURN16 10923 /* 60 degrees: 65536 / 6 */
+#endif
 
 /* The method FRINGE_DEMOD_DEFAULT stands for (measured, see demod.c). */
 uint32_t fringe__demod_default(void);
