@@ -34,7 +34,7 @@
 
 uint32_t fringe__demod_default(void)
 {
-	return FRINGE_DEMOD_EXTREMA;
+	return FRINGE_DEMOD_ACOS;
 }
 
 /* half-turn position ratio: ((x - p0) / (p1 - p0)) * span, for 0 <= x - p0 < p1 - p0 */

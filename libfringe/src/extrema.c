@@ -21,8 +21,8 @@ static uint32_t isqrt64(uint64_t x)
 }
 
 /*
- * Stores one extremum whose samples span [i, l] (a plateau when l > i).
- * A single sample gets its sub-pixel offset from the vertex of the
+ * Stores one extremum whose samples span [i, l] (a plateau when l > i + 1).
+ * A single sample (or a pair of equal ones) gets its sub-pixel offset from the vertex of the
  * parabola through its neighbours a, b, c: t = (a - c) / (2 (a - 2b + c))
  * in [-1/2, 1/2] px; in q8, off_q8 = 128 (a - c) / den.
  * Its value: when the sinusoid's angular step per pixel w is known (co =
@@ -44,7 +44,7 @@ static uint32_t emit(const uint16_t *vf, uint32_t len, uint32_t i, uint32_t l, u
 		return cnt; /* touches the line's end: not a true extremum */
 	b = vf[i];
 	v = b;
-	if (i == l) {
+	if (l <= i + 1) { /* one sample, or two equal ones (the parabola then puts it half-way) */
 		a = vf[i - 1];
 		c = vf[i + 1];
 		den = a - 2 * b + c;
