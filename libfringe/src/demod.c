@@ -18,15 +18,42 @@
  *                         crosses qz (interpolated between samples), where
  *                         arccos would multiply the noise by 1 / sin(phase).
  *
- * Measurement (tests/check_demod.c, test "measure", synthetic camera of
- * tests/common: P = 16 projector px seen at 20 camera px, v 0..255 mapped to
- * 30..210 DN, 4x sub-pixel sampling, blur 0.7 px; 64 rows x 1280 px; wrapped
- * phase error in rad over pixels not saturated and decoded; gamma = projector
- * gamma 2.2 uncompensated; "curved" = the camera period chirps from 14 to
- * 26 px across the row):
+ * Measurement (tests/check_demod.c, test_measure_methods with
+ * FRINGE_MEASURE=1: synthetic camera of tests/common, pattern 1024 px wide,
+ * P = 16 projector px seen at 20 camera px, projector 0..255 -> 30..210 DN,
+ * blur 0.7 px; 64 rows x 1280 px; error of the absolute phase of every
+ * valid pixel in rad, rms / max; "gamma" = projector gamma 2.2 left
+ * uncompensated; "curved" = camera period chirping from 17 to 24 px;
+ * "wavy" = surface whose local scale swings +-26 % every 60 px):
  *
- *   condition            ACOS rms/max      EXTREMA rms/max    LINEAR rms/max
- *   (filled in below by the measurement)
+ *   scene   gamma sigma   ACOS            EXTREMA         LINEAR
+ *   plane   1.0   0 DN    0.0026 / 0.051  0.0041 / 0.070  0.0040 / 0.077
+ *   plane   1.0   2 DN    0.0098 / 0.064  0.0100 / 0.083  0.0089 / 0.089
+ *   plane   2.2   0 DN    0.1575 / 0.231  0.1490 / 0.231  0.0028 / 0.046
+ *   plane   2.2   2 DN    0.1625 / 0.266  0.1533 / 0.266  0.0104 / 0.064
+ *   curved  1.0   2 DN    0.0104 / 0.117  0.0107 / 0.147  0.0100 / 0.160
+ *   wavy    1.0   0 DN    0.0573 / 0.180  0.0603 / 0.184  0.0942 / 0.186
+ *   wavy    1.0   2 DN    0.0579 / 0.181  0.0608 / 0.185  0.0947 / 0.198
+ *   wavy    2.2   2 DN    0.1852 / 0.396  0.1756 / 0.387  0.1040 / 0.231
+ *
+ * RMS against N (plane, sigma 2 DN) is flat for every method, e.g. ACOS
+ * 0.0099 0.0098 0.0097 0.0101 0.0104 rad for N in [0, .05) [.05, .25)
+ * [.25, .75) [.75, .95) [.95, 1]: after the low-pass filter the arccos's
+ * 1 / sin(phase) noise gain near the extrema does not show. What did show
+ * near the extrema was the extremum value: with the parabola's vertex (and
+ * plateau values for two equal samples) plain arccos measured 0.0093 /
+ * 0.158 rad on the ideal plane; fitting the extremum by a sinusoid of the
+ * known period (extrema.c) brought it to 0.0026 / 0.051, for every method.
+ *
+ * Choice: FRINGE_DEMOD_DEFAULT = FRINGE_DEMOD_ACOS. It is the best or within
+ * 10 % of the best without gamma on every scene at sigma 0 and 2 DN, and the
+ * best by 40 % on the wavy surface, where LINEAR's assumption (phase linear
+ * between extrema) breaks. LINEAR wins by far with uncompensated gamma on
+ * planes (the extrema do not move); with gamma, compensate it (method.md
+ * section 7, or the decoder's phase_corr_turn16 table, which removes a bias
+ * that is a function of the wrapped phase) or select LINEAR for flat scenes.
+ * EXTREMA (zone 60 degrees) never beat ACOS by more than the run-to-run
+ * spread and is kept as an option.
  *
  * FRINGE_DEMOD_DEFAULT is resolved by fringe__demod_default().
  */
