@@ -225,9 +225,26 @@ static uint32_t make_fringes(const struct fringe_decoder *dec, const int32_t *po
 		for (b = a; b < e; b++) {
 			uint32_t w = (uint32_t)(pos[b + 1] - pos[b]);
 			uint32_t mv = val[b] > val[b + 1] ? val[b] - val[b + 1] : val[b + 1] - val[b];
+			uint32_t ref = 0, nref = 0;
 
 			if (w < half_min || w > half_max || mv < mod_min)
 				good = false;
+			/* against the same kind of half period two extrema away on each
+			 * side (the local period): a half cut by a depth step is off by
+			 * more than 30 %, a smooth change of scale is not */
+			if (b >= 2) {
+				ref += (uint32_t)(pos[b - 1] - pos[b - 2]);
+				nref++;
+			}
+			if (b + 3 < ne) {
+				ref += (uint32_t)(pos[b + 3] - pos[b + 2]);
+				nref++;
+			}
+			if (nref) {
+				ref /= nref;
+				if (10u * w > 13u * ref || 10u * w < 7u * ref)
+					good = false;
+			}
 		}
 		if (e - a == 2) {
 			uint32_t w = (uint32_t)(pos[e] - pos[a]);

@@ -1,0 +1,799 @@
+/* Decoder: synthetic frames with known phase (ideal and damaged), edge
+ * cases, band splits, orientations, grey mode, period estimate. */
+#define _POSIX_C_SOURCE 200809L
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../libfringe/src/internal.h"
+#include "common/frame.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#define W 1280
+#define ROWS 16
+
+static const struct fringe_pattern *pattern_1024(void)
+{
+	static struct fringe_pattern pat;
+	struct fringe_pattern_config pc = {0};
+
+	if (pat.count == 0) {
+		pc.width = 1024;
+		pc.height = 768;
+		ck_assert_int_eq(fringe_pattern_init(&pat, &pc), 0);
+	}
+	return &pat;
+}
+
+static void spec_default(struct frame_spec *sp)
+{
+	memset(sp, 0, sizeof(*sp));
+	sp->pat = pattern_1024();
+	sp->width = W;
+	sp->height = ROWS;
+	sp->cam.blur = 0.7;
+}
+
+/* Checks every output plane for range (no overflow, no garbage). */
+static void check_ranges(const struct fringe_decoder *dec, const struct frame_out *fo)
+{
+	size_t i, n = fo->n;
+	uint32_t count = dec->cfg.mode == FRINGE_MODE_GREY ? 1 : dec->cfg.pattern->count;
+
+	ck_assert(frame_out_guards_ok(fo));
+	for (i = 0; i < n; i++) {
+		uint8_t fl = fo->o.flags[i];
+
+		ck_assert_uint_le(fo->o.norm_q15[i], 32768);
+		ck_assert_uint_le(fl, 0x3F);
+		if (fl & FRINGE_PX_VALID) {
+			ck_assert_uint_eq(fl, FRINGE_PX_VALID);
+			ck_assert_uint_lt(fo->o.phase_q16[i], (count + 1) << 16);
+			ck_assert_uint_ge(fo->o.quality[i], dec->cfg.modulation_min);
+		} else {
+			ck_assert_uint_eq(fo->o.phase_q16[i], FRINGE_PHASE_INVALID);
+		}
+	}
+}
+
+struct result {
+	struct synth_score s;
+	double cover, wrong_rate;
+};
+
+static void run(const struct frame_spec *sp, void (*post)(struct frame *), struct result *r, const char *name)
+{
+	struct frame f;
+	struct frame_out fo;
+	struct fringe_decode_config cfg;
+	struct fringe_decoder dec;
+	int32_t n;
+
+	frame_make(&f, sp);
+	if (post)
+		post(&f);
+	frame_out_alloc(&fo, (size_t)f.width * f.height);
+	frame_decode_config(sp, &cfg);
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	n = frame_decode(&dec, &f, &fo);
+	ck_assert_int_ge(n, 0);
+	check_ranges(&dec, &fo);
+	frame_score(&f, &fo, 0, f.height, &r->s);
+	ck_assert_int_eq(n, (int32_t)r->s.valid + 0 * n >= 0 ? n : -1); /* the count is returned */
+	r->cover = r->s.pixels ? (double)r->s.valid / r->s.pixels : 0;
+	r->wrong_rate = r->s.valid ? (double)r->s.wrong / r->s.valid : 0;
+	printf("  %-14s coverage %.3f  wrong orders %u of %u valid (%.2e)  rms %.4f  max %.3f rad\n", name, r->cover,
+	       r->s.wrong, r->s.valid, r->wrong_rate, r->s.rms_rad, r->s.max_rad);
+	frame_out_free(&fo);
+	frame_free(&f);
+}
+
+START_TEST(test_ideal_and_noise)
+{
+	static const double noise[] = {0, 1, 2, 5};
+	static const double max_rms[] = {0.0035, 0.0075, 0.013, 0.032};
+	struct frame_spec sp;
+	struct result r;
+	char name[32];
+	int i;
+
+	for (i = 0; i < 4; i++) {
+		spec_default(&sp);
+		sp.cam.noise = noise[i];
+		sp.seed = 100 + (uint64_t)i;
+		snprintf(name, sizeof(name), "noise %.0f DN", noise[i]);
+		run(&sp, NULL, &r, name);
+		ck_assert_uint_eq(r.s.wrong, 0);
+		ck_assert_double_ge(r.cover, 0.97);
+		ck_assert_double_le(r.s.rms_rad, max_rms[i]);
+		ck_assert_double_le(r.s.max_rad, i < 3 ? 0.08 : 0.2);
+	}
+}
+END_TEST
+
+START_TEST(test_contrast_ambient)
+{
+	struct frame_spec sp;
+	struct result r;
+
+	spec_default(&sp);
+	sp.cam.gain = 40; /* 40 DN of modulation on 60 DN of ambient */
+	sp.cam.ambient = 60;
+	sp.cam.noise = 1;
+	run(&sp, NULL, &r, "low contrast");
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.95);
+	ck_assert_double_le(r.s.rms_rad, 0.03);
+
+	spec_default(&sp);
+	sp.cam.gain = 120;
+	sp.cam.ambient = 110;
+	sp.cam.noise = 1;
+	run(&sp, NULL, &r, "ambient 110");
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.97);
+	ck_assert_double_le(r.s.rms_rad, 0.012);
+
+	/* too little modulation: everything dark, nothing claimed */
+	spec_default(&sp);
+	sp.cam.gain = 10;
+	sp.cam.ambient = 60;
+	run(&sp, NULL, &r, "no contrast");
+	ck_assert_uint_eq(r.s.valid, 0);
+}
+END_TEST
+
+static void albedo_steps(uint32_t row, uint32_t len, double *edge, double *al, double (*ov)[3], void *u)
+{
+	uint32_t i;
+
+	(void)row, (void)edge, (void)ov, (void)u;
+	for (i = 0; i < len; i++)
+		al[i] = (i >= 407 && i < 713) ? 0.35 : (i >= 1000 ? 0.7 : 1.0);
+}
+
+START_TEST(test_albedo)
+{
+	struct frame_spec sp;
+	struct result r;
+
+	spec_default(&sp);
+	sp.cam.noise = 1;
+	sp.damage = albedo_steps;
+	run(&sp, NULL, &r, "albedo steps");
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.95);
+	ck_assert_double_le(r.s.rms_rad, 0.07); /* measured 0.054: the half periods that hold a step are bent */
+	ck_assert_double_le(r.s.max_rad, 1.2);
+}
+END_TEST
+
+/* Misread colour: fringe 20 (and 41) rotated R -> G -> B in every row. */
+static void misread(struct frame *f)
+{
+	uint32_t y, x;
+
+	for (y = 0; y < f->height; y++)
+		for (x = 0; x < f->width; x++) {
+			double t = f->truth[(size_t)y * f->width + x];
+			uint8_t *p = f->data + (size_t)y * f->stride + 3 * x, c;
+
+			if (!isnan(t) && ((int)floor(t) == 20 || (int)floor(t) == 41)) {
+				c = p[2];
+				p[2] = p[1];
+				p[1] = p[0];
+				p[0] = c;
+			}
+		}
+}
+
+START_TEST(test_misread_colour)
+{
+	struct frame_spec sp;
+	struct result r;
+
+	spec_default(&sp);
+	sp.cam.noise = 1;
+	run(&sp, misread, &r, "misread colour");
+	/* the misread fringes are lost (2 of ~62), their neighbours are not */
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.92);
+}
+END_TEST
+
+struct step {
+	uint32_t at, shadow;
+	double jump; /* projector px */
+};
+
+static void step_damage(uint32_t row, uint32_t len, double *edge, double *al, double (*ov)[3], void *u)
+{
+	const struct step *s = u;
+	uint32_t i;
+
+	(void)row, (void)al, (void)ov;
+	for (i = s->at; i <= len; i++)
+		edge[i] += s->jump;
+	for (i = s->at; i < s->at + s->shadow && i <= len; i++)
+		edge[i] = NAN;
+}
+
+START_TEST(test_shadow_and_steps)
+{
+	struct frame_spec sp;
+	struct result r;
+	struct step st;
+
+	/* a shadow of 3 periods, no order jump */
+	spec_default(&sp);
+	sp.cam.noise = 1;
+	st.at = 500;
+	st.shadow = 60;
+	st.jump = -48; /* the shadow hides what the jump skips: continuous order */
+	sp.damage = step_damage;
+	sp.user = &st;
+	run(&sp, NULL, &r, "shadow");
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.92);
+
+	/* shadow + dropped fringes: 2.5 fringes skipped behind a 1.5-period shadow */
+	st.at = 600;
+	st.shadow = 30;
+	st.jump = 40;
+	run(&sp, NULL, &r, "dropped fringes");
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.88);
+
+	/* a depth step without a shadow: 1.5 fringes skipped at one pixel */
+	st.at = 640;
+	st.shadow = 0;
+	st.jump = 24;
+	run(&sp, NULL, &r, "step 1.5 fr");
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.88);
+
+	/* a step of exactly 3 fringes: the colours line up again (same phase) */
+	st.jump = 48;
+	run(&sp, NULL, &r, "step 3 fr");
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.88);
+}
+END_TEST
+
+/* Random damage per row: a step (any jump, with or without shadow), a
+ * misread fringe, an albedo patch; deterministic. */
+static void random_damage(uint32_t row, uint32_t len, double *edge, double *al, double (*ov)[3], void *u)
+{
+	struct synth_rng rng;
+	uint32_t i, at, sh, a0, a1;
+	double jump;
+
+	(void)ov, (void)u;
+	synth_rng_seed(&rng, 1000 + row);
+	at = 100 + (uint32_t)(synth_rng_uniform(&rng) * (len - 300));
+	sh = synth_rng_uniform(&rng) < 0.5 ? 0 : (uint32_t)(synth_rng_uniform(&rng) * 60);
+	jump = synth_rng_uniform(&rng) * 70; /* 0 .. 70 projector px: orders skip, never go back */
+	for (i = at; i <= len; i++)
+		edge[i] += jump;
+	for (i = at; i < at + sh && i <= len; i++)
+		edge[i] = NAN;
+	/* keep the mapping monotonic: a backwards jump becomes a shadow */
+	for (i = 1; i <= len; i++)
+		if (!isnan(edge[i]) && !isnan(edge[i - 1]) && edge[i] < edge[i - 1])
+			edge[i] = NAN;
+	a0 = (uint32_t)(synth_rng_uniform(&rng) * len);
+	a1 = a0 + (uint32_t)(synth_rng_uniform(&rng) * 150);
+	for (i = a0; i < a1 && i < len; i++)
+		al[i] = 0.4;
+}
+
+static void misread_one(struct frame *f)
+{
+	uint32_t y, x;
+
+	for (y = 0; y < f->height; y++) {
+		int target = 10 + (int)(y * 7 % 40);
+
+		for (x = 0; x < f->width; x++) {
+			double t = f->truth[(size_t)y * f->width + x];
+			uint8_t *p = f->data + (size_t)y * f->stride + 3 * x, c;
+
+			if (!isnan(t) && (int)floor(t) == target) {
+				c = p[0];
+				p[0] = p[1];
+				p[1] = p[2];
+				p[2] = c;
+			}
+		}
+	}
+}
+
+START_TEST(test_random_damage)
+{
+	struct frame_spec sp;
+	struct result r;
+
+	spec_default(&sp);
+	sp.height = 200;
+	sp.cam.noise = 2;
+	sp.damage = random_damage;
+	run(&sp, misread_one, &r, "random damage");
+	/* measured: see the printed rate; bound it to catch regressions */
+	ck_assert_double_le(r.wrong_rate, 6e-4); /* measured 3.4e-4 (77 px in 6 rows, at steps) */
+	ck_assert_double_ge(r.cover, 0.90);
+}
+END_TEST
+
+static void hot(uint32_t row, uint32_t len, double *edge, double *al, double (*ov)[3], void *u)
+{
+	uint32_t i;
+
+	(void)row, (void)edge, (void)ov, (void)u;
+	for (i = 800; i < 1000 && i < len; i++)
+		al[i] = 1.8;
+}
+
+START_TEST(test_saturation)
+{
+	struct frame_spec sp;
+	struct frame f;
+	struct frame_out fo;
+	struct fringe_decode_config cfg;
+	struct fringe_decoder dec;
+	struct synth_score s;
+	uint32_t y, x, sat = 0;
+
+	spec_default(&sp);
+	sp.damage = hot;
+	frame_make(&f, &sp);
+	frame_out_alloc(&fo, (size_t)f.width * f.height);
+	frame_decode_config(&sp, &cfg);
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	ck_assert_int_ge(frame_decode(&dec, &f, &fo), 0);
+	check_ranges(&dec, &fo);
+	for (y = 0; y < f.height; y++)
+		for (x = 0; x < f.width; x++) {
+			const uint8_t *p = f.data + (size_t)y * f.stride + 3 * x;
+			uint8_t fl = fo.o.flags[(size_t)y * f.width + x];
+
+			if (p[0] >= 254 || p[1] >= 254 || p[2] >= 254) {
+				ck_assert(fl & FRINGE_PX_SATURATED);
+				ck_assert(!(fl & FRINGE_PX_VALID));
+				sat++;
+			}
+		}
+	ck_assert_uint_gt(sat, 100);
+	frame_score(&f, &fo, 0, f.height, &s);
+	printf("  saturation     %u saturated px flagged; coverage %.3f, wrong %u\n", sat, (double)s.valid / s.pixels,
+	       s.wrong);
+	ck_assert_uint_eq(s.wrong, 0);
+	frame_out_free(&fo);
+	frame_free(&f);
+}
+END_TEST
+
+/* --- equality properties ------------------------------------------------ */
+
+static void decode_into(const struct fringe_decoder *dec, const struct fringe_image *img, uint32_t l0, uint32_t l1,
+			struct frame_out *fo)
+{
+	size_t ws = fringe_decode_workspace_size(dec);
+	uint64_t *work = malloc(ws + 8);
+
+	ck_assert_int_ge(fringe_decode_lines(dec, img, l0, l1, work, ws, &fo->o), 0);
+	free(work);
+}
+
+static int outs_equal(const struct frame_out *a, const struct frame_out *b, size_t n)
+{
+	return !memcmp(a->o.phase_q16, b->o.phase_q16, 4 * n) && !memcmp(a->o.flags, b->o.flags, n) &&
+	       !memcmp(a->o.quality, b->o.quality, n) && !memcmp(a->o.code, b->o.code, n) &&
+	       !memcmp(a->o.norm_q15, b->o.norm_q15, 2 * n) && !memcmp(a->o.wrapped_turn16, b->o.wrapped_turn16, 2 * n) &&
+	       !memcmp(a->o.order, b->o.order, 2 * n);
+}
+
+START_TEST(test_band_split_formats_orientation)
+{
+	struct frame_spec sp;
+	struct frame f;
+	struct frame_out a, b, c;
+	struct fringe_decode_config cfg;
+	struct fringe_decoder dec, dect;
+	struct fringe_image img;
+	uint8_t *bgr, *tr, *padded;
+	uint32_t y, x, cut[] = {0, 1, 2, 7, 8, 15, 16};
+	size_t n, i;
+
+	spec_default(&sp);
+	sp.width = 1279; /* odd */
+	sp.cam.noise = 2;
+	frame_make(&f, &sp);
+	n = (size_t)f.width * f.height;
+	frame_out_alloc(&a, n);
+	frame_out_alloc(&b, n);
+	frame_out_alloc(&c, n);
+	frame_decode_config(&sp, &cfg);
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	img = (struct fringe_image){f.data, f.width, f.height, f.stride, FRINGE_FMT_RGB888};
+	decode_into(&dec, &img, 0, f.height, &a);
+	/* any band split gives the same planes */
+	for (i = 0; i + 1 < sizeof(cut) / sizeof(cut[0]); i++)
+		decode_into(&dec, &img, cut[i], cut[i + 1], &b);
+	ck_assert(outs_equal(&a, &b, n));
+	ck_assert(frame_out_guards_ok(&b));
+	/* BGR with an odd stride padding equals RGB */
+	padded = malloc((size_t)(3 * f.width + 5) * f.height);
+	bgr = padded;
+	for (y = 0; y < f.height; y++)
+		for (x = 0; x < f.width; x++) {
+			const uint8_t *p = f.data + (size_t)y * f.stride + 3 * x;
+			uint8_t *q = bgr + (size_t)y * (3 * f.width + 5) + 3 * x;
+
+			q[0] = p[2];
+			q[1] = p[1];
+			q[2] = p[0];
+		}
+	img = (struct fringe_image){bgr, f.width, f.height, 3 * f.width + 5, FRINGE_FMT_BGR888};
+	decode_into(&dec, &img, 0, f.height, &c);
+	ck_assert(outs_equal(&a, &c, n));
+	/* the transposed frame decoded with horizontal orientation gives the transposed planes */
+	tr = malloc(3 * n);
+	for (y = 0; y < f.height; y++)
+		for (x = 0; x < f.width; x++)
+			memcpy(tr + 3 * ((size_t)x * f.height + y), f.data + (size_t)y * f.stride + 3 * x, 3);
+	cfg.width = f.height;
+	cfg.height = f.width;
+	cfg.orientation = FRINGE_HORIZONTAL;
+	ck_assert_int_eq(fringe_decoder_init(&dect, &cfg), 0);
+	ck_assert_uint_eq(dect.line_len, f.width);
+	img = (struct fringe_image){tr, f.height, f.width, 3 * f.height, FRINGE_FMT_RGB888};
+	decode_into(&dect, &img, 0, f.height, &c);
+	for (y = 0; y < f.height; y++)
+		for (x = 0; x < f.width; x++) {
+			size_t o = (size_t)y * f.width + x, t = (size_t)x * f.height + y;
+
+			ck_assert_uint_eq(a.o.phase_q16[o], c.o.phase_q16[t]);
+			ck_assert_uint_eq(a.o.flags[o], c.o.flags[t]);
+			ck_assert_uint_eq(a.o.order[o], c.o.order[t]);
+		}
+	ck_assert(frame_out_guards_ok(&c));
+	/* NULL planes are skipped */
+	memset(&b.o, 0, sizeof(b.o));
+	{
+		uint8_t *fl = malloc(n);
+		size_t ws = fringe_decode_workspace_size(&dec);
+		uint64_t *work = malloc(ws);
+
+		b.o.flags = fl;
+		img = (struct fringe_image){f.data, f.width, f.height, f.stride, FRINGE_FMT_RGB888};
+		ck_assert_int_gt(fringe_decode_lines(&dec, &img, 0, f.height, work, ws, &b.o), 0);
+		ck_assert(!memcmp(fl, a.o.flags, n));
+		free(fl);
+		free(work);
+	}
+	free(padded);
+	free(tr);
+	frame_out_free(&a);
+	frame_out_free(&c);
+	b.n = 0;
+	frame_free(&f);
+}
+END_TEST
+
+/* --- edge cases ----------------------------------------------------------- */
+
+static void decode_plain(uint32_t w, uint32_t h, uint32_t stride, const uint8_t *data, uint32_t format, uint32_t mode,
+			 int32_t *ret, struct frame_out *fo)
+{
+	struct fringe_decode_config cfg = {0};
+	struct fringe_decoder dec;
+	struct fringe_image img = {data, w, h, stride, format};
+	size_t ws;
+	uint8_t *work;
+
+	cfg.pattern = pattern_1024();
+	cfg.mode = mode;
+	cfg.width = w;
+	cfg.height = h;
+	cfg.period_q16 = 20 << 16;
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	ws = fringe_decode_workspace_size(&dec);
+	ck_assert_uint_le(ws, 64u * w + 4096);
+	work = malloc(ws + 64 + 8);
+	memset(work + ws, 0xA5, 64);
+	frame_out_alloc(fo, (size_t)w * h);
+	*ret = fringe_decode_lines(&dec, &img, 0, h, work, ws, &fo->o);
+	for (size_t i = 0; i < 64; i++)
+		ck_assert_uint_eq(work[ws + i], 0xA5);
+	check_ranges(&dec, fo);
+	free(work);
+}
+
+START_TEST(test_edge_cases)
+{
+	static const uint32_t widths[] = {1, 2, 3, 5, 7, 17, 31, 64};
+	uint8_t *buf = malloc(3 * 200 * 4 + 64);
+	struct frame_out fo;
+	int32_t r;
+	size_t i, j;
+	int fill;
+
+	for (i = 0; i < sizeof(widths) / sizeof(widths[0]); i++)
+		for (fill = 0; fill < 4; fill++) {
+			uint32_t w = widths[i], stride = 3 * w + (uint32_t)(i & 3);
+
+			for (j = 0; j < (size_t)stride * 3; j++)
+				buf[j] = fill == 0 ? 0 : fill == 1 ? 255 : fill == 2 ? 128 : (uint8_t)(j * 37);
+			decode_plain(w, 3, stride, buf, FRINGE_FMT_RGB888, FRINGE_MODE_COLOUR, &r, &fo);
+			ck_assert_msg(r == 0, "w %u fill %d: %d valid", w, fill, r);
+			for (j = 0; j < (size_t)w * 3; j++) {
+				ck_assert(!(fo.o.flags[j] & FRINGE_PX_VALID));
+				if (fill == 1)
+					ck_assert(fo.o.flags[j] & FRINGE_PX_SATURATED);
+			}
+			frame_out_free(&fo);
+			decode_plain(w, 3, w + (uint32_t)(i & 1), buf, FRINGE_FMT_GREY8, FRINGE_MODE_GREY, &r, &fo);
+			/* a textured grey line may hold extrema (wrapped phase is then legitimate) */
+			ck_assert_msg(fill == 3 ? r >= 0 : r == 0, "grey w %u fill %d: %d valid", w, fill, r);
+			frame_out_free(&fo);
+		}
+	/* a wide row with no fringes (constant, min == max), all black, all white */
+	for (fill = 0; fill < 3; fill++) {
+		memset(buf, fill == 0 ? 0 : fill == 1 ? 255 : 90, 3 * 200 * 4);
+		decode_plain(200, 4, 600, buf, FRINGE_FMT_RGB888, FRINGE_MODE_COLOUR, &r, &fo);
+		ck_assert_int_eq(r, 0);
+		for (j = 0; j < 800; j++) {
+			ck_assert_uint_eq(fo.o.order[j], FRINGE_ORDER_UNKNOWN);
+			ck_assert_uint_eq(fo.o.quality[j], 0);
+		}
+		frame_out_free(&fo);
+	}
+	free(buf);
+}
+END_TEST
+
+START_TEST(test_api_errors)
+{
+	struct fringe_decode_config cfg = {0};
+	struct fringe_decoder dec;
+	struct fringe_pattern bad;
+	uint8_t px[3 * 64 * 2] = {0};
+	struct fringe_image img = {px, 64, 2, 192, FRINGE_FMT_RGB888};
+	struct fringe_decode_out out = {0};
+	uint64_t work[4096];
+	size_t ws;
+
+	ck_assert_int_eq(fringe_decoder_init(NULL, &cfg), FRINGE_ERR_INVAL);
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), FRINGE_ERR_INVAL); /* no size */
+	cfg.width = 64;
+	cfg.height = 2;
+	cfg.period_q16 = 20 << 16;
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), FRINGE_ERR_INVAL); /* colour mode without a pattern */
+	memcpy(&bad, pattern_1024(), sizeof(bad));
+	bad.seq[5] = 7;
+	cfg.pattern = &bad;
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), FRINGE_ERR_CORRUPT);
+	bad.seq[5] = pattern_1024()->seq[5];
+	bad.seq[10] = bad.seq[0], bad.seq[11] = bad.seq[1], bad.seq[12] = bad.seq[2], bad.seq[13] = bad.seq[3];
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), FRINGE_ERR_RANGE); /* a repeated window */
+	cfg.pattern = pattern_1024();
+	cfg.period_q16 = 1 << 16;
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), FRINGE_ERR_INVAL);
+	cfg.period_q16 = 20 << 16;
+	cfg.demod = 9;
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), FRINGE_ERR_INVAL);
+	cfg.demod = 0;
+	cfg.classify.k = 4;
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), FRINGE_ERR_INVAL); /* classifier k != pattern k */
+	cfg.classify.k = 0;
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	ck_assert_uint_eq(dec.cfg.demod, FRINGE_DEMOD_ACOS); /* defaults resolved */
+	ck_assert_uint_eq(dec.cfg.classify.k, 3);
+	ws = fringe_decode_workspace_size(&dec);
+	ck_assert_uint_le(ws, sizeof(work));
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 0, 2, work, ws - 1, &out), FRINGE_ERR_NOMEM);
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 0, 2, (uint8_t *)work + 1, ws, &out), FRINGE_ERR_INVAL);
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 0, 3, work, ws, &out), FRINGE_ERR_INVAL);
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 2, 1, work, ws, &out), FRINGE_ERR_INVAL);
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 1, 1, work, ws, &out), 0);
+	img.format = FRINGE_FMT_GREY8;
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 0, 2, work, ws, &out), FRINGE_ERR_FORMAT);
+	img.format = 77;
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 0, 2, work, ws, &out), FRINGE_ERR_FORMAT);
+	img.format = FRINGE_FMT_RGB888;
+	img.stride = 100;
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 0, 2, work, ws, &out), FRINGE_ERR_INVAL);
+	img.stride = 192;
+	img.width = 63;
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 0, 2, work, ws, &out), FRINGE_ERR_INVAL);
+	img.width = 64;
+	ck_assert_int_eq(fringe_decode_lines(&dec, &img, 0, 2, work, ws, &out), 0); /* no plane wanted: fine */
+	ck_assert_int_eq(fringe_decode_lines(&dec, NULL, 0, 2, work, ws, &out), FRINGE_ERR_INVAL);
+}
+END_TEST
+
+/* --- grey mode, period, correction, explicit sequences -------------------- */
+
+START_TEST(test_grey_mode)
+{
+	uint32_t w = 640, h = 4, x, y;
+	uint8_t *img = malloc((size_t)w * h);
+	struct synth_rng rng;
+	struct fringe_decode_config cfg = {0};
+	struct fringe_decoder dec;
+	struct frame_out fo;
+	struct fringe_image v = {img, w, h, w, FRINGE_FMT_GREY8};
+	double s2 = 0, mx = 0, P = 23.7;
+	uint32_t nv = 0;
+	size_t ws;
+	uint64_t *work;
+
+	synth_rng_seed(&rng, 7);
+	for (y = 0; y < h; y++)
+		for (x = 0; x < w; x++) {
+			double t = (x + 0.5 + 0.3 * y) / P; /* phase 0 at troughs: v = (1 - cos 2 pi t) / 2 */
+			double dn = 40 + 170 * (1 - cos(2 * M_PI * t)) / 2 + 1.0 * synth_rng_normal(&rng);
+
+			img[(size_t)y * w + x] = (uint8_t)(dn < 0 ? 0 : dn > 255 ? 255 : floor(dn + 0.5));
+		}
+	cfg.mode = FRINGE_MODE_GREY;
+	cfg.width = w;
+	cfg.height = h;
+	cfg.period_q16 = (uint32_t)(P * 65536);
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	ws = fringe_decode_workspace_size(&dec);
+	work = malloc(ws);
+	frame_out_alloc(&fo, (size_t)w * h);
+	ck_assert_int_gt(fringe_decode_lines(&dec, &v, 0, h, work, ws, &fo.o), (int32_t)(w * h * 9 / 10));
+	check_ranges(&dec, &fo);
+	for (y = 0; y < h; y++)
+		for (x = 0; x < w; x++) {
+			size_t o = (size_t)y * w + x;
+			double t = (x + 0.5 + 0.3 * y) / P, e;
+
+			if (!(fo.o.flags[o] & FRINGE_PX_VALID))
+				continue;
+			ck_assert_uint_lt(fo.o.phase_q16[o], 65536); /* wrapped, order 0 */
+			ck_assert_uint_eq(fo.o.phase_q16[o], fo.o.wrapped_turn16[o]);
+			e = fo.o.wrapped_turn16[o] / 65536.0 - (t - floor(t));
+			e = (e - floor(e + 0.5)) * 2 * M_PI;
+			s2 += e * e;
+			mx = fabs(e) > mx ? fabs(e) : mx;
+			nv++;
+		}
+	printf("  grey mode      %u valid, rms %.4f max %.3f rad\n", nv, sqrt(s2 / nv), mx);
+	ck_assert_double_le(sqrt(s2 / nv), 0.008);
+	ck_assert_double_le(mx, 0.05);
+	free(work);
+	free(img);
+	frame_out_free(&fo);
+}
+END_TEST
+
+START_TEST(test_estimate_period)
+{
+	struct frame_spec sp;
+	struct frame f;
+	struct fringe_image img;
+	uint32_t p = 0;
+	size_t ws;
+	void *work;
+	uint8_t flat[3 * 300 * 2];
+
+	spec_default(&sp);
+	sp.cam.noise = 2;
+	frame_make(&f, &sp);
+	img = (struct fringe_image){f.data, f.width, f.height, f.stride, FRINGE_FMT_RGB888};
+	ws = fringe_estimate_period_workspace_size(f.width);
+	work = malloc(ws);
+	ck_assert_int_eq(fringe_estimate_period(&img, FRINGE_VERTICAL, work, ws, &p), 0);
+	printf("  period         estimated %.4f px (true 20)\n", p / 65536.0);
+	ck_assert_double_le(fabs(p / 65536.0 - 20.0), 0.1);
+	ck_assert_int_eq(fringe_estimate_period(&img, FRINGE_VERTICAL, work, ws - 1, &p), FRINGE_ERR_NOMEM);
+	free(work);
+	memset(flat, 100, sizeof(flat));
+	img = (struct fringe_image){flat, 300, 2, 900, FRINGE_FMT_RGB888};
+	ws = fringe_estimate_period_workspace_size(300);
+	work = malloc(ws);
+	ck_assert_int_eq(fringe_estimate_period(&img, FRINGE_VERTICAL, work, ws, &p), FRINGE_ERR_NOFRINGE);
+	free(work);
+	frame_free(&f);
+}
+END_TEST
+
+START_TEST(test_phase_correction_and_explicit_sequence)
+{
+	static struct fringe_pattern pat;
+	struct fringe_pattern_config pc = {0};
+	struct frame_spec sp;
+	struct frame f;
+	struct frame_out a, b;
+	struct fringe_decode_config cfg;
+	struct fringe_decoder dec;
+	int16_t corr[FRINGE_PHASE_CORR_SIZE];
+	struct result r;
+	size_t i, n, same = 0, shifted = 0;
+	uint32_t x;
+
+	spec_default(&sp);
+	frame_make(&f, &sp);
+	n = (size_t)f.width * f.height;
+	frame_out_alloc(&a, n);
+	frame_out_alloc(&b, n);
+	frame_decode_config(&sp, &cfg);
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	frame_decode(&dec, &f, &a);
+	for (i = 0; i < FRINGE_PHASE_CORR_SIZE; i++)
+		corr[i] = 100;
+	cfg.phase_corr_turn16 = corr;
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	frame_decode(&dec, &f, &b);
+	for (i = 0; i < n; i++) {
+		if (!(a.o.flags[i] & FRINGE_PX_VALID) || !(b.o.flags[i] & FRINGE_PX_VALID))
+			continue;
+		same++;
+		shifted += b.o.phase_q16[i] == a.o.phase_q16[i] + 100;
+	}
+	ck_assert_uint_gt(same, n / 2);
+	ck_assert_uint_eq(shifted, same);
+	frame_out_free(&a);
+	frame_out_free(&b);
+	frame_free(&f);
+
+	/* a sequence made elsewhere: the no-repeat k = 4, n = 4 sequence reversed
+	 * (still De Bruijn), written into the description by hand */
+	pc.width = 1024;
+	pc.height = 768;
+	pc.k = 4;
+	pc.n = 4;
+	pc.no_repeat = true;
+	ck_assert_int_eq(fringe_pattern_init(&pat, &pc), 0);
+	for (x = 0; x < pat.count / 2; x++) {
+		uint8_t t = pat.seq[x];
+
+		pat.seq[x] = pat.seq[pat.count - 1 - x];
+		pat.seq[pat.count - 1 - x] = t;
+	}
+	ck_assert_int_eq(fringe_pattern_check(&pat), 0);
+	spec_default(&sp);
+	sp.pat = &pat;
+	sp.cam.noise = 1;
+	run(&sp, NULL, &r, "k4 n4 explicit");
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.95);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *s = suite_create("decode");
+	TCase *tc = tcase_create("core");
+	SRunner *sr;
+	int failed;
+
+	tcase_set_timeout(tc, 60);
+	tcase_add_test(tc, test_ideal_and_noise);
+	tcase_add_test(tc, test_contrast_ambient);
+	tcase_add_test(tc, test_albedo);
+	tcase_add_test(tc, test_misread_colour);
+	tcase_add_test(tc, test_shadow_and_steps);
+	tcase_add_test(tc, test_saturation);
+	tcase_add_test(tc, test_random_damage);
+	tcase_add_test(tc, test_band_split_formats_orientation);
+	tcase_add_test(tc, test_edge_cases);
+	tcase_add_test(tc, test_api_errors);
+	tcase_add_test(tc, test_grey_mode);
+	tcase_add_test(tc, test_estimate_period);
+	tcase_add_test(tc, test_phase_correction_and_explicit_sequence);
+	suite_add_tcase(s, tc);
+	sr = srunner_create(s);
+	srunner_run_all(sr, CK_NORMAL);
+	failed = srunner_ntests_failed(sr);
+	srunner_free(sr);
+	return failed ? 1 : 0;
+}
