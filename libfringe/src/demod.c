@@ -1,0 +1,193 @@
+/*
+ * Normalisation and demodulation of one line between its extrema
+ * (method.md section 3, steps 4 to 6).
+ *
+ * Between consecutive extrema at p0 < p1 (px * 256) with filtered values
+ * U (the maximum) and L (the minimum), each pixel gets
+ *     N = (V - L) / (U - L), clamped to [0, 1], Q15,
+ * and the progress q = N on a rising half (minimum -> maximum), 1 - N on a
+ * falling one. Its wrapped phase is base + half, base 0 (rising) or half a
+ * turn (falling), with half in [0, 1/2 turn] from one of:
+ *   FRINGE_DEMOD_ACOS     half = acos(1 - 2q)                  (the thesis)
+ *   FRINGE_DEMOD_LINEAR   half = (x - p0) / (p1 - p0) / 2      (position only)
+ *   FRINGE_DEMOD_EXTREMA  acos(1 - 2q) where q lies in [qz, 1 - qz], qz =
+ *                         (1 - cos z) / 2, z = FRINGE__EXT_ZONE_TURN16; near
+ *                         each extremum the phase runs linearly in position
+ *                         from the extremum's known phase (0 or 1/2 turn at
+ *                         its sub-pixel position) to z at the point where q
+ *                         crosses qz (interpolated between samples), where
+ *                         arccos would multiply the noise by 1 / sin(phase).
+ *
+ * Measurement (tests/check_demod.c, test_measure_methods with
+ * FRINGE_MEASURE=1: synthetic camera of tests/common, pattern 1024 px wide,
+ * P = 16 projector px seen at 20 camera px, projector 0..255 -> 30..210 DN,
+ * blur 0.7 px; 64 rows x 1280 px; error of the absolute phase of every
+ * valid pixel in rad, rms / max; "gamma" = projector gamma 2.2 left
+ * uncompensated; "curved" = camera period chirping from 17 to 24 px;
+ * "wavy" = surface whose local scale swings +-26 % every 60 px):
+ *
+ *   scene   gamma sigma   ACOS            EXTREMA         LINEAR
+ *   plane   1.0   0 DN    0.0026 / 0.051  0.0041 / 0.070  0.0040 / 0.077
+ *   plane   1.0   2 DN    0.0098 / 0.064  0.0100 / 0.083  0.0089 / 0.089
+ *   plane   2.2   0 DN    0.1575 / 0.231  0.1490 / 0.231  0.0028 / 0.046
+ *   plane   2.2   2 DN    0.1625 / 0.266  0.1533 / 0.266  0.0104 / 0.064
+ *   curved  1.0   2 DN    0.0104 / 0.117  0.0107 / 0.147  0.0100 / 0.160
+ *   wavy    1.0   0 DN    0.0573 / 0.180  0.0603 / 0.184  0.0942 / 0.186
+ *   wavy    1.0   2 DN    0.0579 / 0.181  0.0608 / 0.185  0.0947 / 0.198
+ *   wavy    2.2   2 DN    0.1852 / 0.396  0.1756 / 0.387  0.1040 / 0.231
+ *
+ * RMS against N (plane, sigma 2 DN) is flat for every method, e.g. ACOS
+ * 0.0099 0.0098 0.0097 0.0101 0.0104 rad for N in [0, .05) [.05, .25)
+ * [.25, .75) [.75, .95) [.95, 1]: after the low-pass filter the arccos's
+ * 1 / sin(phase) noise gain near the extrema does not show. What did show
+ * near the extrema was the extremum value: with the parabola's vertex (and
+ * plateau values for two equal samples) plain arccos measured 0.0093 /
+ * 0.158 rad on the ideal plane; fitting the extremum by a sinusoid of the
+ * known period (extrema.c) brought it to 0.0026 / 0.051, for every method.
+ *
+ * Choice: FRINGE_DEMOD_DEFAULT = FRINGE_DEMOD_ACOS. It is the best or within
+ * 10 % of the best without gamma on every scene at sigma 0 and 2 DN, and the
+ * best by 40 % on the wavy surface, where LINEAR's assumption (phase linear
+ * between extrema) breaks. LINEAR wins by far with uncompensated gamma on
+ * planes (the extrema do not move); with gamma, compensate it (method.md
+ * section 7, or the decoder's phase_corr_turn16 table, which removes a bias
+ * that is a function of the wrapped phase) or select LINEAR for flat scenes.
+ * EXTREMA (zone 60 degrees) never beat ACOS by more than the run-to-run
+ * spread and is kept as an option.
+ *
+ * FRINGE_DEMOD_DEFAULT is resolved by fringe__demod_default().
+ */
+#include "internal.h"
+
+uint32_t fringe__demod_default(void)
+{
+	return FRINGE_DEMOD_ACOS;
+}
+
+/* half-turn position ratio: ((x - p0) / (p1 - p0)) * span, for 0 <= x - p0 < p1 - p0 */
+static inline uint32_t ramp(uint32_t dx, uint64_t recip_q16)
+{
+	return (uint32_t)(((uint64_t)dx * recip_q16) >> 16);
+}
+
+static void segment_extrema(const uint16_t *norm, uint32_t j0, uint32_t j1, int32_t p0, int32_t p1, bool rising,
+			    uint32_t zone, uint32_t base, uint16_t *wrapped)
+{
+	uint32_t qz = fringe__rcos_q15_of_turn16(zone), qh = 32768u - qz, j, q, qp, half;
+	int64_t xa = -1, xb = -1, xp, xn;
+	int32_t ja = -1, jb = -1;
+	uint64_t ra, rb, rl;
+
+	for (j = j0; j < j1; j++) {
+		q = rising ? norm[j] : 32768u - norm[j];
+		if (q >= qz) {
+			ja = (int32_t)j;
+			break;
+		}
+	}
+	for (j = j1; j-- > j0;) {
+		q = rising ? norm[j] : 32768u - norm[j];
+		if (q <= qh) {
+			jb = (int32_t)j;
+			break;
+		}
+	}
+	if (ja >= 0 && jb >= 0) {
+		/* crossing of qz: between the previous sample (or the extremum) and ja */
+		q = rising ? norm[ja] : 32768u - norm[ja];
+		if ((uint32_t)ja > j0) {
+			xp = (int64_t)(ja - 1) << 8;
+			qp = rising ? norm[ja - 1] : 32768u - norm[ja - 1];
+		} else {
+			xp = p0;
+			qp = 0;
+		}
+		xa = xp + ((int64_t)(qz - qp) * (((int64_t)ja << 8) - xp)) / (int64_t)(q - qp);
+		/* crossing of 1 - qz: between jb and the next sample (or the extremum) */
+		q = rising ? norm[jb] : 32768u - norm[jb];
+		if ((uint32_t)jb + 1 < j1) {
+			xn = (int64_t)(jb + 1) << 8;
+			qp = rising ? norm[jb + 1] : 32768u - norm[jb + 1];
+		} else {
+			xn = p1;
+			qp = 32768;
+		}
+		xb = ((int64_t)jb << 8) + ((int64_t)(qh - q) * (xn - ((int64_t)jb << 8))) / (int64_t)(qp - q);
+	}
+	if (xa < 0 || xb < 0 || xb <= xa || xa <= p0 || xb >= p1) {
+		/* no clean crossings (a short or flat half): position only */
+		rl = ((uint64_t)32768 << 16) / (uint64_t)(p1 - p0);
+		for (j = j0; j < j1; j++)
+			wrapped[j] = (uint16_t)FRINGE__MIN(base + ramp((j << 8) - (uint32_t)p0, rl), 65535u);
+		return;
+	}
+	ra = ((uint64_t)zone << 16) / (uint64_t)(xa - p0);
+	rb = ((uint64_t)zone << 16) / (uint64_t)(p1 - xb);
+	for (j = j0; j < j1; j++) {
+		int64_t x = (int64_t)j << 8;
+
+		if (x < xa)
+			half = ramp((uint32_t)(x - p0), ra);
+		else if (x > xb)
+			half = 32768u - zone + ramp((uint32_t)(x - xb), rb);
+		else
+			half = fringe__acos_half_turn16(rising ? norm[j] : 32768u - norm[j]);
+		wrapped[j] = (uint16_t)FRINGE__MIN(base + half, 65535u);
+	}
+}
+
+void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_q8, const uint16_t *val_q8,
+			const uint8_t *is_max, uint32_t count, uint32_t method, uint32_t zone_turn16, uint16_t *norm_q15,
+			uint16_t *wrapped_turn16, uint8_t *mod, uint32_t *j_first, uint32_t *j_end)
+{
+	uint32_t m, j, j0, j1, U, L, modv, recip, base, v, n, mod8;
+	int32_t p0, p1;
+	bool rising;
+	uint64_t rl;
+
+	*j_first = *j_end = 0;
+	for (m = 0; m + 1 < count; m++) {
+		p0 = pos_q8[m];
+		p1 = pos_q8[m + 1];
+		if (p1 <= p0 || p0 < 0)
+			continue;
+		rising = !is_max[m];
+		U = rising ? val_q8[m + 1] : val_q8[m];
+		L = rising ? val_q8[m] : val_q8[m + 1];
+		j0 = ((uint32_t)p0 + 255u) >> 8;
+		j1 = FRINGE__MIN(((uint32_t)p1 + 255u) >> 8, len);
+		if (j0 >= j1)
+			continue;
+		if (*j_end == 0)
+			*j_first = j0;
+		*j_end = j1;
+		modv = U > L ? U - L : 0;
+		mod8 = FRINGE__MIN((modv + 128u) >> 8, 255u);
+		/* 2^31 / (U - L): (V - L) < U - L keeps the product below 2^31 */
+		recip = modv ? (1u << 31) / modv : 0;
+		base = rising ? 0 : 32768u;
+		for (j = j0; j < j1; j++) {
+			v = vf_q8[j];
+			if (v <= L || modv == 0)
+				n = 0;
+			else if (v >= U)
+				n = 32768;
+			else
+				n = ((v - L) * recip + 32768u) >> 16;
+			norm_q15[j] = (uint16_t)n;
+			mod[j] = (uint8_t)mod8;
+		}
+		if (method == FRINGE_DEMOD_LINEAR) {
+			rl = ((uint64_t)32768 << 16) / (uint64_t)(p1 - p0);
+			for (j = j0; j < j1; j++)
+				wrapped_turn16[j] = (uint16_t)FRINGE__MIN(base + ramp((j << 8) - (uint32_t)p0, rl), 65535u);
+		} else if (method == FRINGE_DEMOD_EXTREMA) {
+			segment_extrema(norm_q15, j0, j1, p0, p1, rising, zone_turn16, base, wrapped_turn16);
+		} else {
+			for (j = j0; j < j1; j++) {
+				n = rising ? norm_q15[j] : 32768u - norm_q15[j];
+				wrapped_turn16[j] = (uint16_t)FRINGE__MIN(base + fringe__acos_half_turn16(n), 65535u);
+			}
+		}
+	}
+}
