@@ -1,0 +1,627 @@
+#include "calib/calibration.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "io/atomic_file.hpp"
+
+namespace fringe::calib {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr const char *kFormat = "fringe-calibration";
+// The last line of every complete file; a missing one means truncation.
+constexpr const char *kEndKey = "end";
+constexpr const char *kEndValue = "fringe-calibration-end";
+
+Status bad(const std::string &m) { return {Error::Calibration, "calibration: " + m}; }
+
+// FNV-1a, 64 bit.
+class Hasher {
+public:
+	void bytes(const void *p, size_t n)
+	{
+		const uint8_t *b = static_cast<const uint8_t *>(p);
+		for (size_t i = 0; i < n; i++) {
+			h_ ^= b[i];
+			h_ *= 0x100000001b3ull;
+		}
+	}
+	template <typename T> void pod(const T &v) { bytes(&v, sizeof v); }
+	void str(const std::string &s)
+	{
+		pod(static_cast<uint64_t>(s.size()));
+		bytes(s.data(), s.size());
+	}
+	void mat(const cv::Mat &m)
+	{
+		pod(static_cast<int32_t>(m.rows));
+		pod(static_cast<int32_t>(m.cols));
+		pod(static_cast<int32_t>(m.type()));
+		for (int r = 0; r < m.rows; r++)
+			bytes(m.ptr(r), m.cols * m.elemSize());
+	}
+	template <typename T> void vec(const std::vector<T> &v)
+	{
+		pod(static_cast<uint64_t>(v.size()));
+		bytes(v.data(), v.size() * sizeof(T));
+	}
+	uint64_t value() const { return h_; }
+
+private:
+	uint64_t h_ = 0xcbf29ce484222325ull;
+};
+
+std::string hex64(uint64_t v)
+{
+	char b[17];
+	std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
+	return b;
+}
+
+} // namespace
+
+const char *model_name(ModelType t)
+{
+	switch (t) {
+	case ModelType::None: return "none";
+	case ModelType::Geometric: return "geometric";
+	case ModelType::PerPixel: return "per-pixel";
+	}
+	return "unknown";
+}
+
+std::string utc_now_iso8601()
+{
+	std::time_t t = std::time(nullptr);
+	std::tm tm{};
+	gmtime_r(&t, &tm);
+	char b[32];
+	std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+	return b;
+}
+
+cv::Mat Calibration::reference_fringes() const
+{
+	if (!reference.compact)
+		return phase_to_fringes(reference.measured_q16);
+	PixelFrame frame(width, height, &camera);
+	cv::Mat f = reference.model.render(frame);
+	const double top = static_cast<double>(pattern.count);
+	for (int v = 0; v < f.rows; v++) {
+		double *p = f.ptr<double>(v);
+		const uint8_t *c = reference.coverage.empty() ? nullptr : reference.coverage.ptr<uint8_t>(v);
+		for (int u = 0; u < f.cols; u++)
+			if ((c && !c[u]) || !(p[u] >= 0.0 && p[u] < top))
+				p[u] = kNaN;
+	}
+	return f;
+}
+
+Status Calibration::build()
+{
+	height_px.assign(size_t(width) * height, fringe_height_px{FRINGE_PHASE_INVALID, 0, 0});
+	height_valid = 0;
+	if (a.empty() || b.empty())
+		return bad("no height model");
+	cv::Mat ref = reference_fringes();
+	for (int v = 0; v < static_cast<int>(height); v++)
+		for (int u = 0; u < static_cast<int>(width); u++) {
+			double pr = ref.at<double>(v, u);
+			double aa = a.at<float>(v, u), bb = b.at<float>(v, u);
+			if (!std::isfinite(pr) || aa == 0.0 || bb == 0.0)
+				continue;
+			uint32_t q16 = static_cast<uint32_t>(std::lround(pr * 65536.0));
+			fringe_height_px px;
+			if (fringe_height_px_from_model(aa, bb, q16, &px) == 0) {
+				height_px[size_t(v) * width + u] = px;
+				height_valid++;
+			}
+		}
+	if (height_valid == 0)
+		return bad("the height model is usable at no pixel");
+	return Status::ok();
+}
+
+fringe_height_map Calibration::height_map() const
+{
+	fringe_height_map m{};
+	m.width = width;
+	m.height = height;
+	m.px = height_px.data();
+	return m;
+}
+
+fringe_decode_config decode_config(const Calibration &cal)
+{
+	fringe_decode_config c{};
+	c.pattern = &cal.pattern;
+	c.mode = FRINGE_MODE_COLOUR;
+	c.width = cal.width;
+	c.height = cal.height;
+	c.orientation = cal.pattern.orientation;
+	c.period_q16 = cal.period_q16;
+	c.demod = cal.demod;
+	c.classify.k = cal.k;
+	for (int i = 0; i < FRINGE_MAX_K && i < 6; i++)
+		c.classify.centre_turn16[i] = cal.hue_centre_turn16[i];
+	if (cal.phase_corr.size() == FRINGE_PHASE_CORR_SIZE)
+		c.phase_corr_turn16 = cal.phase_corr.data();
+	return c;
+}
+
+Status make_decoder(const Calibration &cal, Decoder &dec, unsigned threads)
+{
+	return dec.init(decode_config(cal), threads);
+}
+
+Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &profile, RgbImage &out)
+{
+	uint32_t len = pat.orientation == FRINGE_HORIZONTAL ? pat.height : pat.width;
+	if (!profile.empty() && profile.size() != size_t(3) * len)
+		return {Error::Internal, "render_pattern: profile has " + std::to_string(profile.size()) +
+						 " bytes, the pattern needs " + std::to_string(3 * len)};
+	out.width = pat.width;
+	out.height = pat.height;
+	out.rgb.assign(size_t(3) * pat.width * pat.height, 0);
+	for (uint32_t y = 0; y < pat.height; y++) {
+		int r = fringe_pattern_render_row(&pat, profile.empty() ? nullptr : profile.data(), y,
+						  out.rgb.data() + size_t(3) * pat.width * y);
+		if (r < 0)
+			return {Error::Internal, std::string("render_pattern: ") + fringe_strerror(r)};
+	}
+	return Status::ok();
+}
+
+Status apply(const Calibration &cal, ScanResult &res)
+{
+	const DecodeResult &d = res.decode;
+	if (d.phase.empty() || d.phase.cols != static_cast<int>(cal.width) || d.phase.rows != static_cast<int>(cal.height))
+		return bad("decoded frame is " + std::to_string(d.phase.cols) + "x" + std::to_string(d.phase.rows) +
+			   ", the calibration is for " + std::to_string(cal.width) + "x" + std::to_string(cal.height));
+	if (cal.height_px.size() != size_t(cal.width) * cal.height)
+		return bad("height map not built (call build() or load())");
+	const int w = static_cast<int>(cal.width), h = static_cast<int>(cal.height);
+	std::vector<int32_t> hum(size_t(w) * h);
+	fringe_height_map map = cal.height_map();
+	uint8_t *flags = d.flags.empty() ? nullptr : res.decode.flags.data;
+	int32_t n = fringe_height_rows(&map, reinterpret_cast<const uint32_t *>(d.phase.data), flags, 0, cal.height,
+				       hum.data());
+	if (n < 0)
+		return {Error::Internal, std::string("height: ") + fringe_strerror(n)};
+	res.height_mm.create(h, w, CV_32FC1);
+	res.points.create(h, w, CV_32FC3);
+	const float nanf = std::numeric_limits<float>::quiet_NaN();
+	const bool cam = cal.camera.valid();
+	for (int v = 0; v < h; v++) {
+		float *hp = res.height_mm.ptr<float>(v);
+		cv::Vec3f *pp = res.points.ptr<cv::Vec3f>(v);
+		for (int u = 0; u < w; u++) {
+			int32_t um = hum[size_t(v) * w + u];
+			if (um == FRINGE_HEIGHT_INVALID) {
+				hp[u] = nanf;
+				pp[u] = cv::Vec3f(nanf, nanf, nanf);
+				continue;
+			}
+			double hmm = um / 1000.0;
+			hp[u] = static_cast<float>(hmm);
+			Eigen::Vector3d X;
+			if (cam && cal.camera.point_at_height(u, v, hmm, X))
+				pp[u] = cv::Vec3f(static_cast<float>(X.x()), static_cast<float>(X.y()), static_cast<float>(X.z()));
+			else
+				pp[u] = cv::Vec3f(nanf, nanf, nanf);
+		}
+	}
+	return Status::ok();
+}
+
+// ---- the file ------------------------------------------------------------
+
+uint64_t content_hash(const Calibration &c)
+{
+	Hasher H;
+	H.pod(static_cast<int32_t>(kFileVersion));
+	H.str(c.created);
+	H.str(c.note);
+	H.pod(c.width);
+	H.pod(c.height);
+	const fringe_pattern &p = c.pattern;
+	H.pod(p.width);
+	H.pod(p.height);
+	H.pod(p.orientation);
+	H.pod(p.period_q16);
+	H.pod(p.k);
+	H.pod(p.n);
+	H.pod(p.v_lo);
+	H.pod(p.v_hi);
+	H.bytes(p.colors, sizeof p.colors);
+	H.pod(p.count);
+	H.bytes(p.seq, std::min<size_t>(p.count, FRINGE_MAX_FRINGES));
+	H.vec(c.profile);
+	H.pod(c.k);
+	H.bytes(c.hue_centre_turn16, sizeof c.hue_centre_turn16);
+	H.pod(c.period_q16);
+	H.pod(c.demod);
+	H.vec(c.phase_corr);
+	H.pod(c.reference.compact);
+	H.bytes(c.reference.model.p, sizeof c.reference.model.p);
+	H.pod(c.reference.model.uses_camera);
+	H.pod(c.reference.model_rms_percent);
+	H.mat(c.reference.measured_q16);
+	H.mat(c.reference.coverage);
+	H.pod(static_cast<int32_t>(c.model));
+	const GeometricModel &g = c.geometric;
+	for (double v : {g.h_p, g.h_c, g.q, g.X_p, g.C_s, g.A, g.B, g.u0, g.u1, g.axis[0], g.axis[1],
+			 g.ref_fit_rms_fringes})
+		H.pod(v);
+	H.pod(g.h_c_fitted);
+	H.vec(g.target_rms_mm);
+	H.mat(c.a);
+	H.mat(c.b);
+	const CameraModel &m = c.camera;
+	H.pod(m.width);
+	H.pod(m.height);
+	for (double v : {m.fx, m.fy, m.cx, m.cy, m.k1, m.k2})
+		H.pod(v);
+	for (int i = 0; i < 9; i++)
+		H.pod(m.R(i / 3, i % 3));
+	for (int i = 0; i < 3; i++)
+		H.pod(m.C(i));
+	H.vec(c.target_heights_mm);
+	H.vec(c.target_rms_mm);
+	H.pod(c.phase_error_percent);
+	return H.value();
+}
+
+namespace {
+
+void write_doubles(cv::FileStorage &fs, const char *key, const std::vector<double> &v)
+{
+	fs << key << "[:";
+	for (double x : v)
+		fs << x;
+	fs << "]";
+}
+
+} // namespace
+
+Status save(const Calibration &c, const std::string &path)
+{
+	std::string text;
+	try {
+		cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::BASE64);
+		fs << "format" << kFormat;
+		fs << "version" << kFileVersion;
+		fs << "created" << c.created;
+		fs << "note" << c.note;
+		fs << "camera_width" << static_cast<int>(c.width) << "camera_height" << static_cast<int>(c.height);
+		const fringe_pattern &p = c.pattern;
+		fs << "pattern" << "{";
+		fs << "width" << static_cast<int>(p.width) << "height" << static_cast<int>(p.height);
+		fs << "orientation" << static_cast<int>(p.orientation);
+		fs << "period_q16" << static_cast<double>(p.period_q16);
+		fs << "k" << p.k << "n" << p.n << "v_lo" << p.v_lo << "v_hi" << p.v_hi;
+		fs << "colors" << std::vector<uint8_t>(&p.colors[0][0], &p.colors[0][0] + sizeof p.colors);
+		fs << "count" << static_cast<int>(p.count);
+		fs << "seq" << std::vector<uint8_t>(p.seq, p.seq + std::min<uint32_t>(p.count, FRINGE_MAX_FRINGES));
+		fs << "}";
+		fs << "profile" << c.profile;
+		fs << "hue_k" << c.k;
+		fs << "hue_centre_turn16" << std::vector<int>(c.hue_centre_turn16, c.hue_centre_turn16 + FRINGE_MAX_K);
+		fs << "period_q16" << static_cast<double>(c.period_q16);
+		fs << "demod" << static_cast<int>(c.demod);
+		fs << "phase_corr_turn16" << std::vector<int>(c.phase_corr.begin(), c.phase_corr.end());
+		fs << "reference" << "{";
+		fs << "compact" << static_cast<int>(c.reference.compact);
+		write_doubles(fs, "model", std::vector<double>(c.reference.model.p, c.reference.model.p + 5));
+		fs << "model_uses_camera" << static_cast<int>(c.reference.model.uses_camera);
+		fs << "model_rms_percent" << c.reference.model_rms_percent;
+		fs << "measured_q16" << c.reference.measured_q16;
+		fs << "coverage" << c.reference.coverage;
+		fs << "}";
+		fs << "model" << "{";
+		fs << "type" << model_name(c.model);
+		const GeometricModel &g = c.geometric;
+		write_doubles(fs, "geometric", {g.h_p, g.h_c, g.q, g.X_p, g.C_s, g.A, g.B, g.u0, g.u1, g.axis[0],
+						g.axis[1], g.ref_fit_rms_fringes});
+		fs << "geometric_names" << "h_p h_c q X_p C_s A B u0 u1 axis_x axis_y ref_fit_rms_fringes";
+		fs << "h_c_fitted" << static_cast<int>(g.h_c_fitted);
+		write_doubles(fs, "geometric_target_rms_mm", g.target_rms_mm);
+		fs << "a" << c.a << "b" << c.b;
+		fs << "}";
+		const CameraModel &m = c.camera;
+		fs << "camera" << "{";
+		fs << "width" << static_cast<int>(m.width) << "height" << static_cast<int>(m.height);
+		write_doubles(fs, "intrinsics", {m.fx, m.fy, m.cx, m.cy, m.k1, m.k2});
+		cv::Mat R(3, 3, CV_64FC1), C(3, 1, CV_64FC1);
+		for (int i = 0; i < 9; i++)
+			R.at<double>(i / 3, i % 3) = m.R(i / 3, i % 3);
+		for (int i = 0; i < 3; i++)
+			C.at<double>(i) = m.C(i);
+		fs << "R" << R << "C" << C;
+		fs << "}";
+		fs << "report" << "{";
+		write_doubles(fs, "target_heights_mm", c.target_heights_mm);
+		write_doubles(fs, "target_rms_mm", c.target_rms_mm);
+		fs << "phase_error_percent" << c.phase_error_percent;
+		fs << "}";
+		fs << "checksum" << hex64(content_hash(c));
+		fs << kEndKey << kEndValue;
+		text = fs.releaseAndGetString();
+	} catch (const cv::Exception &e) {
+		return {Error::Output, "calibration: cannot serialise: " + std::string(e.what())};
+	}
+	return write_atomic_bytes(path, text).context("calibration " + path);
+}
+
+namespace {
+
+bool read_doubles(const cv::FileNode &n, std::vector<double> &v)
+{
+	v.clear();
+	if (!n.isSeq())
+		return n.empty();
+	for (const auto &e : n)
+		v.push_back(static_cast<double>(e));
+	return true;
+}
+
+bool all_finite(const cv::Mat &m)
+{
+	if (m.empty())
+		return true;
+	if (m.depth() != CV_32F && m.depth() != CV_64F)
+		return true;
+	cv::Mat d;
+	m.convertTo(d, CV_64F);
+	for (int r = 0; r < d.rows; r++) {
+		const double *p = d.ptr<double>(r);
+		for (int i = 0; i < d.cols * d.channels(); i++)
+			if (!std::isfinite(p[i]))
+				return false;
+	}
+	return true;
+}
+
+} // namespace
+
+Status load(const std::string &path, Calibration &cal, uint32_t ew, uint32_t eh)
+{
+	std::ifstream f(path, std::ios::binary);
+	if (!f)
+		return {Error::NotFound, "calibration: cannot open " + path};
+	std::stringstream ss;
+	ss << f.rdbuf();
+	return load_from_string(ss.str(), cal, ew, eh).context(path);
+}
+
+Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, uint32_t eh)
+{
+	// 1. Complete? A file cut anywhere loses its last line.
+	{
+		std::string tail = std::string(kEndKey) + ": " + kEndValue;
+		size_t e = text.find_last_not_of(" \t\r\n");
+		if (text.empty() || e == std::string::npos || e + 1 < tail.size() ||
+		    text.compare(e + 1 - tail.size(), tail.size(), tail) != 0)
+			return bad("the file is truncated (" + std::to_string(text.size()) +
+				   " bytes, its end marker is missing)");
+	}
+	Calibration c;
+	std::string checksum;
+	try {
+		cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+		if (!fs.isOpened())
+			return bad("not a YAML file");
+		// 2. Format and version.
+		if (static_cast<std::string>(fs["format"]) != kFormat)
+			return bad("not a fringe calibration file (format key missing or wrong)");
+		if (fs["version"].empty() || !fs["version"].isInt())
+			return bad("the file has no version");
+		int ver = static_cast<int>(fs["version"]);
+		if (ver != kFileVersion)
+			return bad("file version " + std::to_string(ver) + ", this program reads version " +
+				   std::to_string(kFileVersion) + ": calibrate again");
+		c.created = static_cast<std::string>(fs["created"]);
+		c.note = static_cast<std::string>(fs["note"]);
+		c.width = static_cast<uint32_t>(static_cast<int>(fs["camera_width"]));
+		c.height = static_cast<uint32_t>(static_cast<int>(fs["camera_height"]));
+		cv::FileNode p = fs["pattern"];
+		if (!p.isMap())
+			return bad("the pattern is missing");
+		fringe_pattern &P = c.pattern;
+		P.width = static_cast<uint32_t>(static_cast<int>(p["width"]));
+		P.height = static_cast<uint32_t>(static_cast<int>(p["height"]));
+		P.orientation = static_cast<uint32_t>(static_cast<int>(p["orientation"]));
+		P.period_q16 = static_cast<uint32_t>(static_cast<double>(p["period_q16"]));
+		P.k = static_cast<uint8_t>(static_cast<int>(p["k"]));
+		P.n = static_cast<uint8_t>(static_cast<int>(p["n"]));
+		P.v_lo = static_cast<uint8_t>(static_cast<int>(p["v_lo"]));
+		P.v_hi = static_cast<uint8_t>(static_cast<int>(p["v_hi"]));
+		std::vector<uint8_t> colors, seq;
+		p["colors"] >> colors;
+		p["seq"] >> seq;
+		P.count = static_cast<uint32_t>(static_cast<int>(p["count"]));
+		if (colors.size() != sizeof P.colors)
+			return bad("wrong size: pattern colours have " + std::to_string(colors.size()) + " bytes, expected " +
+				   std::to_string(sizeof P.colors));
+		std::memcpy(P.colors, colors.data(), sizeof P.colors);
+		if (seq.size() != P.count || P.count > FRINGE_MAX_FRINGES)
+			return bad("wrong size: the pattern sequence has " + std::to_string(seq.size()) + " codes for " +
+				   std::to_string(P.count) + " fringes");
+		std::memcpy(P.seq, seq.data(), seq.size());
+		fs["profile"] >> c.profile;
+		c.k = static_cast<uint8_t>(static_cast<int>(fs["hue_k"]));
+		std::vector<int> hc;
+		fs["hue_centre_turn16"] >> hc;
+		if (hc.size() != FRINGE_MAX_K)
+			return bad("wrong size: " + std::to_string(hc.size()) + " hue centres, expected " +
+				   std::to_string(FRINGE_MAX_K));
+		for (int i = 0; i < FRINGE_MAX_K; i++) {
+			if (hc[i] < 0 || hc[i] > 65535)
+				return bad("out of range: hue centre " + std::to_string(hc[i]));
+			c.hue_centre_turn16[i] = static_cast<uint16_t>(hc[i]);
+		}
+		double per = static_cast<double>(fs["period_q16"]);
+		c.demod = static_cast<uint32_t>(static_cast<int>(fs["demod"]));
+		std::vector<int> pc;
+		fs["phase_corr_turn16"] >> pc;
+		for (int v : pc) {
+			if (v < -32768 || v > 32767)
+				return bad("out of range: phase correction entry " + std::to_string(v));
+			c.phase_corr.push_back(static_cast<int16_t>(v));
+		}
+		cv::FileNode r = fs["reference"];
+		if (!r.isMap())
+			return bad("the reference phase is missing");
+		c.reference.compact = static_cast<int>(r["compact"]) != 0;
+		std::vector<double> rm;
+		read_doubles(r["model"], rm);
+		if (rm.size() != 5)
+			return bad("wrong size: reference model has " + std::to_string(rm.size()) + " parameters, expected 5");
+		for (int i = 0; i < 5; i++)
+			c.reference.model.p[i] = rm[i];
+		c.reference.model.uses_camera = static_cast<int>(r["model_uses_camera"]) != 0;
+		c.reference.model_rms_percent = static_cast<double>(r["model_rms_percent"]);
+		r["measured_q16"] >> c.reference.measured_q16;
+		r["coverage"] >> c.reference.coverage;
+		cv::FileNode m = fs["model"];
+		if (!m.isMap())
+			return bad("the height model is missing");
+		std::string type = static_cast<std::string>(m["type"]);
+		if (type == "geometric")
+			c.model = ModelType::Geometric;
+		else if (type == "per-pixel")
+			c.model = ModelType::PerPixel;
+		else
+			return bad("unknown model type '" + type + "'");
+		std::vector<double> g;
+		read_doubles(m["geometric"], g);
+		if (g.size() != 12)
+			return bad("wrong size: geometric parameters have " + std::to_string(g.size()) + " values, expected 12");
+		GeometricModel &G = c.geometric;
+		G.h_p = g[0], G.h_c = g[1], G.q = g[2], G.X_p = g[3], G.C_s = g[4], G.A = g[5], G.B = g[6];
+		G.u0 = g[7], G.u1 = g[8], G.axis[0] = g[9], G.axis[1] = g[10], G.ref_fit_rms_fringes = g[11];
+		G.h_c_fitted = static_cast<int>(m["h_c_fitted"]) != 0;
+		read_doubles(m["geometric_target_rms_mm"], G.target_rms_mm);
+		m["a"] >> c.a;
+		m["b"] >> c.b;
+		cv::FileNode cm = fs["camera"];
+		if (!cm.isMap())
+			return bad("the camera model is missing");
+		CameraModel &M = c.camera;
+		M.width = static_cast<uint32_t>(static_cast<int>(cm["width"]));
+		M.height = static_cast<uint32_t>(static_cast<int>(cm["height"]));
+		std::vector<double> in;
+		read_doubles(cm["intrinsics"], in);
+		if (in.size() != 6)
+			return bad("wrong size: camera intrinsics have " + std::to_string(in.size()) + " values, expected 6");
+		M.fx = in[0], M.fy = in[1], M.cx = in[2], M.cy = in[3], M.k1 = in[4], M.k2 = in[5];
+		cv::Mat R, C;
+		cm["R"] >> R;
+		cm["C"] >> C;
+		if (R.rows != 3 || R.cols != 3 || C.total() != 3 || R.type() != CV_64FC1 || C.type() != CV_64FC1)
+			return bad("wrong size: camera pose");
+		for (int i = 0; i < 9; i++)
+			M.R(i / 3, i % 3) = R.at<double>(i / 3, i % 3);
+		for (int i = 0; i < 3; i++)
+			M.C(i) = C.at<double>(i);
+		cv::FileNode rep = fs["report"];
+		read_doubles(rep["target_heights_mm"], c.target_heights_mm);
+		read_doubles(rep["target_rms_mm"], c.target_rms_mm);
+		c.phase_error_percent = static_cast<double>(rep["phase_error_percent"]);
+		checksum = static_cast<std::string>(fs["checksum"]);
+
+		// 3. Sizes.
+		if (c.width == 0 || c.height == 0 || c.width > 16384 || c.height > 16384)
+			return bad("out of range: camera size " + std::to_string(c.width) + "x" + std::to_string(c.height));
+		if ((ew && ew != c.width) || (eh && eh != c.height))
+			return bad("wrong size: made for a " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+				   " camera, this camera gives " + std::to_string(ew) + "x" + std::to_string(eh));
+		auto plane = [&](const cv::Mat &x, int mtype, const char *name, bool required) -> Status {
+			if (x.empty() && !required)
+				return Status::ok();
+			if (x.rows != static_cast<int>(c.height) || x.cols != static_cast<int>(c.width) || x.type() != mtype)
+				return bad(std::string("wrong size: ") + name + " is " + std::to_string(x.cols) + "x" +
+					   std::to_string(x.rows) + ", expected " + std::to_string(c.width) + "x" +
+					   std::to_string(c.height));
+			return Status::ok();
+		};
+		Status s;
+		if (!(s = plane(c.a, CV_32FC1, "a", true)) || !(s = plane(c.b, CV_32FC1, "b", true)) ||
+		    !(s = plane(c.reference.measured_q16, CV_32SC1, "reference phase", !c.reference.compact)) ||
+		    !(s = plane(c.reference.coverage, CV_8UC1, "reference coverage", false)))
+			return s;
+		uint32_t len = c.coding_length();
+		if (!c.profile.empty() && c.profile.size() != size_t(3) * len)
+			return bad("wrong size: the profile has " + std::to_string(c.profile.size()) + " bytes, expected " +
+				   std::to_string(3 * len));
+		if (!c.phase_corr.empty() && c.phase_corr.size() != FRINGE_PHASE_CORR_SIZE)
+			return bad("wrong size: the phase correction has " + std::to_string(c.phase_corr.size()) +
+				   " entries, expected " + std::to_string(FRINGE_PHASE_CORR_SIZE));
+		if (M.valid() && (M.width != c.width || M.height != c.height))
+			return bad("wrong size: the camera model is for " + std::to_string(M.width) + "x" +
+				   std::to_string(M.height));
+
+		// 4. Finiteness.
+		auto fin = [&](std::initializer_list<double> v, const char *name) -> Status {
+			for (double x : v)
+				if (!std::isfinite(x))
+					return bad(std::string("non-finite value (NaN or inf) in ") + name);
+			return Status::ok();
+		};
+		if (!(s = fin({per}, "period")) || !(s = fin({rm[0], rm[1], rm[2], rm[3], rm[4]}, "reference model")) ||
+		    !(s = fin({c.reference.model_rms_percent}, "reference model residual")) ||
+		    !(s = fin({M.fx, M.fy, M.cx, M.cy, M.k1, M.k2, M.C(0), M.C(1), M.C(2)}, "camera model")))
+			return s;
+		if (!M.R.allFinite())
+			return bad("non-finite value (NaN or inf) in camera model");
+		if (c.model == ModelType::Geometric)
+			for (double x : g)
+				if (!std::isfinite(x))
+					return bad("non-finite value (NaN or inf) in geometric parameters");
+		if (!all_finite(c.a))
+			return bad("non-finite value (NaN or inf) in per-pixel a");
+		if (!all_finite(c.b))
+			return bad("non-finite value (NaN or inf) in per-pixel b");
+
+		// 5. Ranges.
+		int pr = fringe_pattern_check(&c.pattern);
+		if (pr < 0)
+			return bad(std::string("out of range: the pattern fails its check (") + fringe_strerror(pr) + ")");
+		if (c.k != P.k)
+			return bad("out of range: " + std::to_string(c.k) + " hue centres for a " + std::to_string(P.k) +
+				   "-colour pattern");
+		if (!(per >= 4.0 * 65536 && per <= 65536.0 * std::max(c.width, c.height) / 4))
+			return bad("out of range: camera period " + std::to_string(per / 65536) + " px");
+		c.period_q16 = static_cast<uint32_t>(per);
+		if (c.demod > FRINGE_DEMOD_LINEAR)
+			return bad("out of range: demodulation " + std::to_string(c.demod));
+		if (c.model == ModelType::Geometric && !(G.h_p > 0 && G.h_c > 0 && G.B != 0))
+			return bad("out of range: geometric model with h_p = " + std::to_string(G.h_p) +
+				   " mm, h_c = " + std::to_string(G.h_c) + " mm");
+		if (c.model == ModelType::Geometric && !M.valid())
+			return bad("out of range: a geometric model without a camera model");
+		if (!(c.reference.model_rms_percent >= 0))
+			return bad("out of range: reference model residual");
+	} catch (const cv::Exception &e) {
+		return bad(std::string("the file is damaged (YAML: ") + e.what() + ")");
+	}
+
+	// 6. Checksum.
+	std::string want = hex64(content_hash(c));
+	if (checksum != want)
+		return bad("checksum mismatch (file says " + (checksum.empty() ? std::string("nothing") : checksum) +
+			   ", content gives " + want + "): the file was altered or damaged");
+	Status s = c.build();
+	if (!s)
+		return s;
+	out = std::move(c);
+	return Status::ok();
+}
+
+} // namespace fringe::calib

@@ -1,0 +1,111 @@
+// Calibration: everything the runtime needs to turn a decoded frame into
+// heights and points, in one versioned, checked file (method.md section 5).
+//
+// File: OpenCV FileStorage YAML, large arrays as !!binary (base64). Keys, in
+// order: format, version, created, camera size, the pattern (all of struct
+// fringe_pattern incl. its sequence), the compensated profile, hue centres,
+// camera-side period, decode options, the phase-correction table, the
+// reference phase (its projective model or the per-pixel map), the model
+// (type, parameters, per-pixel a and b), the camera model, the fit report,
+// then `checksum` (FNV-1a 64 over the content, see content_hash()) and the end
+// marker. Loading checks, in order: the file is complete (end marker),
+// format, version, camera size, array sizes, finiteness, ranges, checksum;
+// each failure has its own message and Error::Calibration.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "calib/fit.hpp"
+#include "core/camera_model.hpp"
+#include "core/decoder.hpp"
+#include "core/scan_result.hpp"
+#include "core/status.hpp"
+#include "devices/display.hpp"
+#include "fringe/fringe.h"
+
+namespace fringe::calib {
+
+// Version of the file layout; bump on any change of keys or meaning.
+constexpr int kFileVersion = 1;
+
+enum class ModelType : int { None = 0, Geometric = 1, PerPixel = 2 };
+const char *model_name(ModelType t);
+
+// The reference plane's absolute phase: a projective model of the pixel
+// (compact) when it fits the measurement, else the measured map.
+struct ReferencePhase {
+	bool compact = false;
+	ProjectivePhase model;   // always fitted; used when compact
+	double model_rms_percent = 0; // measured - model, RMS, % of one fringe
+	cv::Mat measured_q16;    // CV_32SC1 holding uint32 phase q16 (FRINGE_PHASE_INVALID); stored when !compact
+	cv::Mat coverage;        // CV_8UC1, 1 where the plane was decoded (or reachable by the model)
+};
+
+struct Calibration {
+	// Acquisition and decode.
+	fringe_pattern pattern{};       // the whole pattern, incl. sequence
+	std::vector<uint8_t> profile;   // compensated coding-direction RGB profile (3 * coding length), empty = ideal
+	uint8_t k = 0;                  // hue centres in use (the pattern's k)
+	uint16_t hue_centre_turn16[FRINGE_MAX_K] = {};
+	uint32_t period_q16 = 0;        // fringe period seen by the camera, camera px, 16.16
+	uint32_t demod = FRINGE_DEMOD_DEFAULT;
+	std::vector<int16_t> phase_corr; // empty, or FRINGE_PHASE_CORR_SIZE entries (turn16)
+	// Geometry.
+	uint32_t width = 0, height = 0; // camera frame size
+	ReferencePhase reference;
+	ModelType model = ModelType::None;
+	GeometricModel geometric;       // parameters when model == Geometric
+	cv::Mat a, b;                   // CV_32FC1 per-pixel 1/h = a + b/d (1/mm, fringes/mm); 0 where unknown
+	CameraModel camera;             // camera-to-plane mapping, for x and y (invalid: no points)
+	std::string created;            // UTC, ISO 8601
+	std::string note;               // free text: how it was made
+	// Fit report (kept in the file for reference).
+	std::vector<double> target_heights_mm, target_rms_mm;
+	double phase_error_percent = 0; // reference-plane MAPE with the stored profile and correction
+
+	// Derived at build()/load(), not stored: the libfringe per-pixel height map.
+	std::vector<fringe_height_px> height_px;
+	long height_valid = 0;
+
+	// Reference phase of the pixel in fringes (NaN where unknown).
+	cv::Mat reference_fringes() const;
+	// Builds height_px from the reference and a, b. Error::Calibration when
+	// no pixel can be used.
+	Status build();
+	// The libfringe height map view over height_px.
+	fringe_height_map height_map() const;
+	uint32_t coding_length() const
+	{
+		return pattern.orientation == FRINGE_HORIZONTAL ? pattern.height : pattern.width;
+	}
+};
+
+// The decoder configuration a calibration implies (borrows cal.pattern and
+// cal.phase_corr: cal must outlive the decoder).
+fringe_decode_config decode_config(const Calibration &cal);
+Status make_decoder(const Calibration &cal, Decoder &dec, unsigned threads = 0);
+
+// The projector image for a pattern and an optional profile (empty = ideal).
+Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &profile, RgbImage &out);
+
+// Fills result.height_mm (CV_32FC1, NaN where invalid) and result.points
+// (CV_32FC3 world mm, NaN where invalid or without a camera model) from
+// result.decode; updates result.decode.flags (FRINGE_PX_RANGE).
+Status apply(const Calibration &cal, ScanResult &result);
+
+// The file.
+uint64_t content_hash(const Calibration &cal);
+Status save(const Calibration &cal, const std::string &path);
+// expect_width/height: the camera's frame size (0 = do not check).
+Status load(const std::string &path, Calibration &cal, uint32_t expect_width = 0, uint32_t expect_height = 0);
+// The same from the file's bytes (for tests and fuzzers).
+Status load_from_string(const std::string &bytes, Calibration &cal, uint32_t expect_width = 0,
+			uint32_t expect_height = 0);
+
+std::string utc_now_iso8601();
+
+} // namespace fringe::calib
