@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/atomic_file.hpp"
+#include "io/pattern_file.hpp"
 
 namespace fringe::calib {
 
@@ -166,16 +167,7 @@ Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &pro
 	if (!profile.empty() && profile.size() != size_t(3) * len)
 		return {Error::Internal, "render_pattern: profile has " + std::to_string(profile.size()) +
 						 " bytes, the pattern needs " + std::to_string(3 * len)};
-	out.width = pat.width;
-	out.height = pat.height;
-	out.rgb.assign(size_t(3) * pat.width * pat.height, 0);
-	for (uint32_t y = 0; y < pat.height; y++) {
-		int r = fringe_pattern_render_row(&pat, profile.empty() ? nullptr : profile.data(), y,
-						  out.rgb.data() + size_t(3) * pat.width * y);
-		if (r < 0)
-			return {Error::Internal, std::string("render_pattern: ") + fringe_strerror(r)};
-	}
-	return Status::ok();
+	return fringe::render_pattern(pat, profile.empty() ? nullptr : profile.data(), out);
 }
 
 Status apply(const Calibration &cal, ScanResult &res)
