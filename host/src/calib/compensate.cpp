@@ -7,6 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "io/atomic_file.hpp"
+
 namespace fringe::calib {
 
 namespace {
@@ -170,6 +172,9 @@ Status compensate(const Capture &capture, const Calibration &cal, const Compensa
 	Shot best_shot;
 	double best_mape = std::numeric_limits<double>::infinity();
 	const std::vector<int16_t> nocorr;
+	std::vector<double> prevR, prevPred;
+	double gain = 1.0;
+	int last_gain_it = 0;
 	for (int it = 0;; it++) {
 		Shot s;
 		Status st = shoot(capture, cal, profile_from_values(pat, I), nocorr, frame, opt.limits, s);
@@ -178,15 +183,12 @@ Status compensate(const Capture &capture, const Calibration &cal, const Compensa
 		IterationReport rep;
 		rep.iteration = it;
 		rep.error = s.err;
-		if (it > 0) {
-			double ss = 0;
-			for (uint32_t x = 0; x < L; x++)
-				ss += (I[x] - bestI[x]) * (I[x] - bestI[x]);
-			rep.update_rms = std::sqrt(ss / L);
-		}
 		if (it == 0)
 			res.line_before = middle_line(s.residual, pat.orientation);
 		if (s.err.mape_percent < best_mape) {
+			// A new best; it counts as progress only if clearly better.
+			if (s.err.mape_percent < best_mape * (1.0 - opt.min_gain))
+				last_gain_it = it;
 			best_mape = s.err.mape_percent;
 			res.best = it;
 			bestI = I;
@@ -199,7 +201,7 @@ Status compensate(const Capture &capture, const Calibration &cal, const Compensa
 			res.stop_reason = "maximum number of iterations reached";
 			break;
 		}
-		if (it - res.best >= opt.patience) {
+		if (it - last_gain_it >= opt.patience) {
 			res.stop_reason = "the phase error stopped improving";
 			break;
 		}
@@ -259,12 +261,30 @@ Status compensate(const Capture &capture, const Calibration &cal, const Compensa
 				}
 			}
 		}
+		// Secant gain: how the last update's measured response compares with
+		// the response the slopes predicted (blur in projector and camera and
+		// the decoder's low-pass shrink the harmonics that carry the error).
+		if (!opt.plain && !prevR.empty()) {
+			double num = 0, den = 0;
+			for (uint32_t x = 0; x < L; x++)
+				if (std::isfinite(R[x]) && std::isfinite(prevR[x])) {
+					num += (R[x] - prevR[x]) * prevPred[x];
+					den += prevPred[x] * prevPred[x];
+				}
+			if (den > 0)
+				gain = std::max(0.3, std::min(1.5, num / den));
+		}
+		res.iterations.back().gain = gain;
+		prevR = R;
+		prevPred.assign(L, 0.0);
 		for (uint32_t x = 0; x < L; x++) {
 			if (!std::isfinite(R[x]))
 				continue;
 			int b = std::min(NB - 1, static_cast<int>(I[x] * NB));
 			double sl = slope_tab[size_t(colour[x]) * NB + b];
-			I[x] = std::max(0.0, std::min(1.0, I[x] - opt.damping * (R[x] - ideal[x]) / sl));
+			double nx = std::max(0.0, std::min(1.0, I[x] - opt.damping * (R[x] - ideal[x]) / (sl * gain)));
+			prevPred[x] = (nx - I[x]) * sl;
+			I[x] = nx;
 		}
 	}
 	res.profile_value = bestI;
@@ -334,6 +354,76 @@ cv::Mat plot_phase_error(const CompensateResult &res, const std::string &title)
 	cv::putText(img, "phase error, % of 2 pi, along the middle line", cv::Point(W - 420, 25),
 		    cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
 	return img;
+}
+
+} // namespace fringe::calib
+
+namespace fringe::calib {
+
+namespace {
+constexpr const char *kProfileFormat = "fringe-profile";
+constexpr int kProfileVersion = 1;
+} // namespace
+
+Status save_profile(const std::string &path, const fringe_pattern &pat, const std::vector<uint8_t> &profile,
+		    const std::vector<int16_t> &phase_corr)
+{
+	std::string text;
+	try {
+		cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::BASE64);
+		fs << "format" << kProfileFormat << "version" << kProfileVersion;
+		fs << "width" << int(pat.width) << "height" << int(pat.height) << "orientation" << int(pat.orientation);
+		fs << "period_q16" << double(pat.period_q16) << "k" << int(pat.k) << "n" << int(pat.n);
+		fs << "v_lo" << int(pat.v_lo) << "v_hi" << int(pat.v_hi) << "count" << int(pat.count);
+		fs << "seq" << std::vector<uint8_t>(pat.seq, pat.seq + pat.count);
+		fs << "profile" << profile;
+		fs << "phase_corr_turn16" << std::vector<int>(phase_corr.begin(), phase_corr.end());
+		text = fs.releaseAndGetString();
+	} catch (const cv::Exception &e) {
+		return {Error::Output, std::string("profile: ") + e.what()};
+	}
+	return write_atomic_bytes(path, text);
+}
+
+Status load_profile(const std::string &path, const fringe_pattern &pat, std::vector<uint8_t> &profile,
+		    std::vector<int16_t> &phase_corr)
+{
+	auto bad = [&](const std::string &m) { return Status(Error::Calibration, path + ": " + m); };
+	cv::FileStorage fs;
+	try {
+		if (!fs.open(path, cv::FileStorage::READ))
+			return {Error::NotFound, "cannot open profile " + path};
+		if (std::string(fs["format"]) != kProfileFormat)
+			return bad("not a compensated-profile file");
+		if (int(fs["version"]) != kProfileVersion)
+			return bad("profile file version " + std::to_string(int(fs["version"])) + ", expected " +
+				   std::to_string(kProfileVersion));
+		std::vector<uint8_t> seq, prof;
+		fs["seq"] >> seq;
+		fs["profile"] >> prof;
+		std::vector<int> pc;
+		fs["phase_corr_turn16"] >> pc;
+		if (uint32_t(int(fs["width"])) != pat.width || uint32_t(int(fs["height"])) != pat.height ||
+		    uint32_t(int(fs["orientation"])) != pat.orientation ||
+		    uint32_t(double(fs["period_q16"])) != pat.period_q16 || int(fs["k"]) != pat.k ||
+		    int(fs["n"]) != pat.n || int(fs["v_lo"]) != pat.v_lo || int(fs["v_hi"]) != pat.v_hi ||
+		    seq.size() != pat.count || !std::equal(seq.begin(), seq.end(), pat.seq))
+			return bad("the profile was made for another pattern");
+		if (prof.size() != size_t(3) * coding_len(pat))
+			return bad("wrong size: profile has " + std::to_string(prof.size()) + " bytes");
+		if (!pc.empty() && pc.size() != FRINGE_PHASE_CORR_SIZE)
+			return bad("wrong size: phase correction has " + std::to_string(pc.size()) + " entries");
+		phase_corr.clear();
+		for (int v : pc) {
+			if (v < -32768 || v > 32767)
+				return bad("out of range: phase correction entry");
+			phase_corr.push_back(int16_t(v));
+		}
+		profile = prof;
+	} catch (const cv::Exception &e) {
+		return bad(std::string("damaged (") + e.what() + ")");
+	}
+	return Status::ok();
 }
 
 } // namespace fringe::calib

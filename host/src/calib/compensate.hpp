@@ -25,9 +25,10 @@ namespace fringe::calib {
 
 struct CompensateOptions {
 	int max_iterations = 10;  // updates of the profile at most
-	double damping = 0.8;     // lambda
+	double damping = 1.0;     // lambda
 	bool plain = false;       // thesis update (f' = 1)
-	int patience = 2;         // stop after this many updates without a new best MAPE
+	int patience = 2;         // stop after this many updates without a clear new best MAPE
+	double min_gain = 0.03;   // "clear": at least this fraction below the previous best
 	bool phase_corr = true;   // also fit the camera-side wrapped-phase table
 	CaptureLimits limits;
 };
@@ -35,7 +36,7 @@ struct CompensateOptions {
 struct IterationReport {
 	int iteration = 0;    // 0 = the uncompensated pattern
 	PhaseError error;
-	double update_rms = 0; // RMS of the profile update (fraction of the value range)
+	double gain = 1;       // secant loop gain the next update was divided by (1 before it is measured)
 };
 
 struct CompensateResult {
@@ -65,5 +66,19 @@ std::vector<double> ideal_values(const fringe_pattern &pat);
 // Plot of the phase error along the middle line before and after (thesis
 // figure 4.5), as a BGR image.
 cv::Mat plot_phase_error(const CompensateResult &res, const std::string &title);
+
+} // namespace fringe::calib
+
+namespace fringe::calib {
+
+// The compensated profile file (written by `fringe compensate`, read by
+// `fringe calibrate --profile`): YAML with the pattern it belongs to (size,
+// period, k, n, sequence), the RGB profile and the phase-correction table.
+Status save_profile(const std::string &path, const fringe_pattern &pat, const std::vector<uint8_t> &profile,
+		    const std::vector<int16_t> &phase_corr);
+// Loads and checks it against the pattern in use (Error::Calibration on a
+// mismatch or damage, Error::NotFound when missing).
+Status load_profile(const std::string &path, const fringe_pattern &pat, std::vector<uint8_t> &profile,
+		    std::vector<int16_t> &phase_corr);
 
 } // namespace fringe::calib
