@@ -280,6 +280,22 @@ void write_doubles(cv::FileStorage &fs, const char *key, const std::vector<doubl
 	fs << "]";
 }
 
+// Base64 mode cannot write an empty array: an empty list instead, and an
+// empty matrix is left out (it reads back as empty).
+template <typename T> void write_vec(cv::FileStorage &fs, const char *key, const std::vector<T> &v)
+{
+	if (v.empty())
+		fs << key << "[" << "]";
+	else
+		fs << key << v;
+}
+
+void write_mat(cv::FileStorage &fs, const char *key, const cv::Mat &m)
+{
+	if (!m.empty())
+		fs << key << m;
+}
+
 } // namespace
 
 Status save(const Calibration &c, const std::string &path)
@@ -302,19 +318,19 @@ Status save(const Calibration &c, const std::string &path)
 		fs << "count" << static_cast<int>(p.count);
 		fs << "seq" << std::vector<uint8_t>(p.seq, p.seq + std::min<uint32_t>(p.count, FRINGE_MAX_FRINGES));
 		fs << "}";
-		fs << "profile" << c.profile;
+		write_vec(fs, "profile", c.profile);
 		fs << "hue_k" << c.k;
 		fs << "hue_centre_turn16" << std::vector<int>(c.hue_centre_turn16, c.hue_centre_turn16 + FRINGE_MAX_K);
 		fs << "period_q16" << static_cast<double>(c.period_q16);
 		fs << "demod" << static_cast<int>(c.demod);
-		fs << "phase_corr_turn16" << std::vector<int>(c.phase_corr.begin(), c.phase_corr.end());
+		write_vec(fs, "phase_corr_turn16", std::vector<int>(c.phase_corr.begin(), c.phase_corr.end()));
 		fs << "reference" << "{";
 		fs << "compact" << static_cast<int>(c.reference.compact);
 		write_doubles(fs, "model", std::vector<double>(c.reference.model.p, c.reference.model.p + 5));
 		fs << "model_uses_camera" << static_cast<int>(c.reference.model.uses_camera);
 		fs << "model_rms_percent" << c.reference.model_rms_percent;
-		fs << "measured_q16" << c.reference.measured_q16;
-		fs << "coverage" << c.reference.coverage;
+		write_mat(fs, "measured_q16", c.reference.measured_q16);
+		write_mat(fs, "coverage", c.reference.coverage);
 		fs << "}";
 		fs << "model" << "{";
 		fs << "type" << model_name(c.model);
@@ -324,7 +340,8 @@ Status save(const Calibration &c, const std::string &path)
 		fs << "geometric_names" << "h_p h_c q X_p C_s A B u0 u1 axis_x axis_y ref_fit_rms_fringes";
 		fs << "h_c_fitted" << static_cast<int>(g.h_c_fitted);
 		write_doubles(fs, "geometric_target_rms_mm", g.target_rms_mm);
-		fs << "a" << c.a << "b" << c.b;
+		write_mat(fs, "a", c.a);
+		write_mat(fs, "b", c.b);
 		fs << "}";
 		const CameraModel &m = c.camera;
 		fs << "camera" << "{";

@@ -377,7 +377,10 @@ Status save_profile(const std::string &path, const fringe_pattern &pat, const st
 		fs << "v_lo" << int(pat.v_lo) << "v_hi" << int(pat.v_hi) << "count" << int(pat.count);
 		fs << "seq" << std::vector<uint8_t>(pat.seq, pat.seq + pat.count);
 		fs << "profile" << profile;
-		fs << "phase_corr_turn16" << std::vector<int>(phase_corr.begin(), phase_corr.end());
+		if (phase_corr.empty())
+			fs << "phase_corr_turn16" << "[" << "]";
+		else
+			fs << "phase_corr_turn16" << std::vector<int>(phase_corr.begin(), phase_corr.end());
 		text = fs.releaseAndGetString();
 	} catch (const cv::Exception &e) {
 		return {Error::Output, std::string("profile: ") + e.what()};

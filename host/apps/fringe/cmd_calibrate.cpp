@@ -1,0 +1,417 @@
+// fringe calibrate: the guided calibration (reference plane, optional
+// compensation, targets of known height, model fit) into one calibration file.
+#include <poll.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "calib/calibrate.hpp"
+#include "calib_common.hpp"
+#include "cli.hpp"
+#include "core/json.hpp"
+
+namespace fringe::cli {
+namespace {
+
+const char *kUsage = R"(usage: fringe calibrate --reference SCENE|IMAGE [--targets LIST] [--objects LIST] --out FILE
+
+Calibrates the head: photographs the bare reference plane (camera-side period,
+hue centres of the colours, reference phase), optionally runs the phase-error
+compensation on it, then photographs each target of known height and fits the
+phase-to-height model. Every capture is checked (saturation, brightness,
+contrast, coverage) before it is accepted. Writes one calibration file.
+
+On the simulated head each target is a scene file; from recorded frames each
+target is an image file (PNG/PPM/JPG) taken with the pattern given by
+--pattern (and --profile if compensated).
+
+options:
+  --reference SCENE|IMAGE   the bare plane (sim: platform/sim/scenes/plane_0.yaml)
+  --targets LIST            planes at known heights: FILE=HEIGHT_MM[,FILE=HEIGHT_MM...]
+  --objects LIST            objects of known height on the plane (e.g. a gauge block), same form
+  --model auto|per-pixel|geometric   auto: per-pixel with >= 2 planes, else geometric
+  --compensate N            run the compensation loop first, at most N iterations (default 0: off)
+  --profile FILE            use a compensated profile from `fringe compensate`
+  --pattern FILE            pattern description (default: the default pattern at the projector size)
+  --camera-scene SCENE      recorded frames: take the camera model from this scene file
+  --verify SCENE            sim: measure this scene afterwards and report the height error
+  --wait SECONDS            interactive: before each capture wait for Enter (at most SECONDS)
+  --seed N                  simulated camera noise seed (default 1)
+  --camera-scale F          simulated camera resolution factor, 0.25..1 (default 1)
+  --out FILE                the calibration file (YAML)
+
+example:
+  fringe calibrate --reference platform/sim/scenes/plane_0.yaml \
+    --targets platform/sim/scenes/plane_10.yaml=10,platform/sim/scenes/plane_20.yaml=20,platform/sim/scenes/plane_30.yaml=30 \
+    --compensate 10 --verify platform/sim/scenes/gauge_block.yaml --out out/calib.yaml
+)";
+
+bool is_image(const std::string &p)
+{
+	size_t d = p.rfind('.');
+	std::string e = d == std::string::npos ? "" : p.substr(d + 1);
+	for (auto &c : e)
+		c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+	return e == "png" || e == "ppm" || e == "jpg" || e == "jpeg" || e == "bmp" || e == "tif" || e == "tiff";
+}
+
+Status parse_list(const std::string &text, const char *opt, std::vector<std::pair<std::string, double>> &out)
+{
+	std::stringstream ss(text);
+	std::string item;
+	while (std::getline(ss, item, ',')) {
+		size_t eq = item.rfind('=');
+		if (eq == std::string::npos || eq == 0)
+			return {Error::Usage, std::string("--") + opt + ": '" + item + "' is not FILE=HEIGHT_MM"};
+		char *end = nullptr;
+		double h = std::strtod(item.c_str() + eq + 1, &end);
+		if (*end != '\0' || !std::isfinite(h) || h == 0)
+			return {Error::Usage, std::string("--") + opt + ": '" + item + "' needs a non-zero height in mm"};
+		out.emplace_back(item.substr(0, eq), h);
+	}
+	return Status::ok();
+}
+
+// A recorded frame: the same image whatever is projected.
+calib::Capture file_capture(const std::string &path)
+{
+	return [path](const RgbImage &, cv::Mat &frame) -> Status {
+		frame = cv::imread(path, cv::IMREAD_COLOR);
+		if (frame.empty())
+			return {Error::NotFound, "cannot read image " + path};
+		return Status::ok();
+	};
+}
+
+struct Board {
+	bool sim = false;
+	std::shared_ptr<sim::Scene> first; // the reference scene (camera, projector)
+	double scale = 1;
+	uint64_t seed = 1;
+};
+
+Status step_for(Board &b, const std::string &file, calib::CalibrateStep &st)
+{
+	if (is_image(file)) {
+		st.capture = file_capture(file);
+		return Status::ok();
+	}
+	auto sc = std::make_shared<sim::Scene>();
+	Status s = sim::load_scene(file, *sc);
+	if (!s)
+		return s;
+	sim_scale_camera(*sc, b.scale);
+	st.capture = sim_capture(sc, b.seed);
+	b.seed += 1000;
+	if (!b.first)
+		b.first = sc;
+	b.sim = true;
+	return Status::ok();
+}
+
+// Height error of a calibrated scan of a sim scene against its ground truth.
+struct Verify {
+	long pixels = 0;
+	double mean = 0, mae = 0, rms = 0;
+	long top_pixels = 0;
+	long top_gross = 0;               // of them, off by more than 1 mm (fringe order errors)
+	double top_mean = 0, top_rms = 0; // the highest object's top face (e.g. a gauge block), without gross errors
+	double lateral_rms = 0;           // x, y of the points vs the ground-truth surface point
+};
+
+Status verify(const calib::Calibration &cal, const std::string &file, double scale, Verify &v)
+{
+	sim::Scene sc;
+	Status s = sim::load_scene(file, sc);
+	if (!s)
+		return s;
+	sim_scale_camera(sc, scale);
+	RgbImage img;
+	if (!(s = calib::render_pattern(cal.pattern, cal.profile, img)))
+		return s;
+	ScanResult r;
+	sim::GroundTruth gt;
+	if (!(s = sim::render(sc, img, 777, r.frame, &gt)))
+		return s;
+	cv::Mat phase;
+	if (!(s = calib::decode_frame(cal, r.frame, r.decode, phase)) || !(s = calib::apply(cal, r)))
+		return s;
+	// The top face: pixels of the highest object at its median upper height.
+	float top = -1e9f;
+	uint8_t top_obj = 0;
+	for (int y = 0; y < gt.height_mm.rows; y++)
+		for (int x = 0; x < gt.height_mm.cols; x++) {
+			float g = gt.height_mm.at<float>(y, x);
+			if (std::isfinite(g) && g > top) {
+				top = g;
+				top_obj = gt.object.at<uint8_t>(y, x);
+			}
+		}
+	std::vector<float> up;
+	for (int y = 0; y < gt.height_mm.rows; y++)
+		for (int x = 0; x < gt.height_mm.cols; x++) {
+			float g = gt.height_mm.at<float>(y, x);
+			if (gt.object.at<uint8_t>(y, x) == top_obj && g >= 0.5f * top)
+				up.push_back(g);
+		}
+	if (!up.empty()) {
+		std::nth_element(up.begin(), up.begin() + long(up.size() / 2), up.end());
+		top = up[up.size() / 2];
+	}
+	double s1 = 0, sa = 0, s2 = 0, t1 = 0, t2 = 0, l2 = 0;
+	for (int y = 0; y < gt.height_mm.rows; y++)
+		for (int x = 0; x < gt.height_mm.cols; x++) {
+			float g = gt.height_mm.at<float>(y, x), m = r.height_mm.at<float>(y, x);
+			if (!std::isfinite(g) || !std::isfinite(m) || !gt.lit_seen.at<uint8_t>(y, x))
+				continue;
+			double e = m - g;
+			v.pixels++;
+			s1 += e;
+			sa += std::abs(e);
+			s2 += e * e;
+			if (top > 1 && std::abs(g - top) < 0.01 && gt.object.at<uint8_t>(y, x) == top_obj) {
+				v.top_pixels++;
+				if (std::abs(e) > 1.0) {
+					v.top_gross++;
+				} else {
+					t1 += e;
+					t2 += e * e;
+				}
+			}
+			Eigen::Vector3d X;
+			cv::Vec3f p = r.points.at<cv::Vec3f>(y, x);
+			if (std::isfinite(p[0]) && cal.camera.point_at_height(x, y, g, X))
+				l2 += (p[0] - X.x()) * (p[0] - X.x()) + (p[1] - X.y()) * (p[1] - X.y());
+		}
+	if (v.pixels) {
+		v.mean = s1 / v.pixels;
+		v.mae = sa / v.pixels;
+		v.rms = std::sqrt(s2 / v.pixels);
+		v.lateral_rms = std::sqrt(l2 / v.pixels);
+	}
+	if (v.top_pixels > v.top_gross) {
+		v.top_mean = t1 / (v.top_pixels - v.top_gross);
+		v.top_rms = std::sqrt(t2 / (v.top_pixels - v.top_gross));
+	}
+	return Status::ok();
+}
+
+Status wait_enter(const Args &a, double seconds, const std::string &prompt)
+{
+	info(a, prompt);
+	if (seconds <= 0)
+		return Status::ok();
+	info(a, "  press Enter when it is in place");
+	pollfd p{STDIN_FILENO, POLLIN, 0};
+	int r = poll(&p, 1, static_cast<int>(seconds * 1000));
+	if (r <= 0)
+		return {Error::Timeout, "no answer within " + fmt(seconds, 0) + " s"};
+	char buf[256];
+	if (read(STDIN_FILENO, buf, sizeof buf) <= 0)
+		return {Error::Usage, "stdin closed"};
+	return Status::ok();
+}
+
+Status run(const Args &a)
+{
+	Status s = a.only({"reference", "targets", "objects", "model", "compensate", "profile", "pattern", "camera-scene",
+			   "verify", "wait", "seed", "camera-scale", "out"});
+	if (!s)
+		return s;
+	long iters, seed;
+	double scale, wait_s;
+	if (!(s = a.integer("compensate", 0, 0, 100, iters)) || !(s = a.integer("seed", 1, 0, 1L << 40, seed)) ||
+	    !(s = a.num("camera-scale", 1.0, 0.25, 1.0, scale)) || !(s = a.num("wait", 0, 0, 3600, wait_s)))
+		return s;
+	if (!a.has("reference") || !a.has("out"))
+		return {Error::Usage, "--reference and --out are required (see fringe calibrate --help)"};
+	const std::string model = a.str("model", "auto");
+	calib::CalibrateOptions opt;
+	if (model == "per-pixel")
+		opt.model = calib::ModelType::PerPixel;
+	else if (model == "geometric")
+		opt.model = calib::ModelType::Geometric;
+	else if (model != "auto")
+		return {Error::Usage, "--model is auto, per-pixel or geometric"};
+	std::vector<std::pair<std::string, double>> planes, objects;
+	if (a.has("targets") && !(s = parse_list(a.str("targets"), "targets", planes)))
+		return s;
+	if (a.has("objects") && !(s = parse_list(a.str("objects"), "objects", objects)))
+		return s;
+	if (planes.empty() && objects.empty())
+		return {Error::Usage, "give the targets of known height: --targets and/or --objects"};
+
+	Board board;
+	board.scale = scale;
+	board.seed = static_cast<uint64_t>(seed);
+	calib::CalibrateStep ref;
+	ref.target.name = a.str("reference");
+	if (!(s = step_for(board, ref.target.name, ref)))
+		return s;
+	std::vector<calib::CalibrateStep> steps;
+	for (auto *list : {&planes, &objects})
+		for (const auto &p : *list) {
+			calib::CalibrateStep st;
+			st.target.name = p.first;
+			st.target.height_mm = p.second;
+			st.target.plane = list == &planes;
+			if (!(s = step_for(board, p.first, st)))
+				return s;
+			steps.push_back(st);
+		}
+	// Camera and projector.
+	CameraModel camera;
+	uint32_t pw = 1024, ph = 768, cw = 0, chh = 0;
+	if (board.first) {
+		camera = board.first->camera;
+		pw = board.first->projector.width;
+		ph = board.first->projector.height;
+	}
+	if (a.has("camera-scene")) {
+		sim::Scene sc;
+		if (!(s = sim::load_scene(a.str("camera-scene"), sc)))
+			return s;
+		sim_scale_camera(sc, scale);
+		camera = sc.camera;
+		pw = sc.projector.width;
+		ph = sc.projector.height;
+	}
+	if (board.sim) {
+		cw = camera.width;
+		chh = camera.height;
+	} else {
+		cv::Mat f0;
+		RgbImage none;
+		if (!(s = ref.capture(none, f0)))
+			return s;
+		cw = static_cast<uint32_t>(f0.cols);
+		chh = static_cast<uint32_t>(f0.rows);
+	}
+	auto pat = std::make_unique<fringe_pattern>();
+	if (!(s = load_or_default_pattern(a, pw, ph, *pat)))
+		return s;
+	if (a.has("profile") && !(s = calib::load_profile(a.str("profile"), *pat, opt.profile, opt.phase_corr)))
+		return s;
+	opt.compensate = iters > 0;
+	opt.comp.max_iterations = static_cast<int>(iters);
+	opt.attempts = wait_s > 0 ? 3 : 1;
+	opt.prompt = [&](const std::string &m) { return wait_enter(a, wait_s, m); };
+	opt.log = [&](const std::string &m) { info(a, m); };
+	if (iters > 0)
+		info(a, "compensation: iteration   MAPE %    std %    MXAPE %");
+	opt.on_iteration = [&](const calib::IterationReport &r) {
+		info(a, "              " + fmt(r.iteration, 0, 9) + "  " + fmt(r.error.mape_percent, 3, 7) + "  " +
+				fmt(r.error.std_percent, 3, 7) + "  " + fmt(r.error.mxape_percent, 3, 8));
+	};
+
+	calib::Calibration cal;
+	calib::CalibrateReport rep;
+	if (!(s = calib::calibrate(*pat, camera, cw, chh, ref, steps, opt, cal, rep)))
+		return s;
+	if (!(s = calib::save(cal, a.str("out"))))
+		return s;
+
+	// Report.
+	info(a, "reference plane: " + std::string(cal.reference.compact ? "compact projective model" : "per-pixel map") +
+			" (model residual " + fmt(cal.reference.model_rms_percent, 3) + " % of 2 pi RMS); phase error " +
+			fmt(rep.reference_error.mape_percent, 3) + " % (std " + fmt(rep.reference_error.std_percent, 3) +
+			" %)");
+	std::string hues;
+	for (int i = 0; i < cal.k; i++)
+		hues += (i ? ", " : "") + fmt(rep.setup.hue_shift_deg[i], 1);
+	info(a, "hue centres moved by " + hues + " deg from the nominal colours");
+	const calib::FitReport &f = rep.fit;
+	if (f.geometric_ok)
+		info(a, "geometric: h_p " + fmt(f.geometric.h_p, 2) + " mm, h_c " + fmt(f.geometric.h_c, 2) + " mm" +
+				(f.geometric.h_c_fitted ? "" : " (from the camera model)") + ", q " +
+				fmt(f.geometric.q, 2) + " mm, u = " + fmt(f.geometric.u0, 5) + " + " +
+				fmt(f.geometric.u1, 6) + " phi; reference vs linear projector " +
+				fmt(100 * f.geometric.ref_fit_rms_fringes, 3) + " % RMS");
+	else
+		info(a, "geometric: not fitted (" + f.geometric_error + ")");
+	if (f.per_pixel_ok) {
+		std::string r;
+		for (size_t i = 0; i < f.per_pixel.plane_rms_mm.size(); i++)
+			r += (i ? ", " : "") + fmt(f.per_pixel.plane_rms_mm[i], 4);
+		info(a, "per-pixel: residual per plane " + r + " mm RMS (all " + fmt(f.per_pixel.rms_mm, 4) + " mm, " +
+				std::to_string(f.per_pixel.pixels) + " pixels, " + std::to_string(f.per_pixel.rejected) +
+				" samples rejected)");
+	} else {
+		info(a, "per-pixel: not fitted (" + f.per_pixel_error + ")");
+	}
+	info(a, "calibrate: model " + std::string(calib::model_name(cal.model)) + ", " +
+			std::to_string(cal.height_valid) + " pixels, wrote " + a.str("out"));
+	Verify v;
+	bool verified = false;
+	if (a.has("verify")) {
+		if (!(s = verify(cal, a.str("verify"), scale, v)))
+			return s.context("verify");
+		verified = true;
+		info(a, "verify " + a.str("verify") + ": mean " + fmt(v.mean, 4) + " mm, mean abs " + fmt(v.mae, 4) +
+				" mm, RMS " + fmt(v.rms, 4) + " mm over " + std::to_string(v.pixels) +
+				" pixels; top face (" + std::to_string(v.top_pixels) + " px, " + std::to_string(v.top_gross) +
+				" off by > 1 mm) mean " + fmt(v.top_mean, 4) + " mm, RMS " + fmt(v.top_rms, 4) +
+				" mm; lateral RMS " + fmt(v.lateral_rms, 4) + " mm");
+	}
+	if (a.json) {
+		Json j;
+		j.begin_object().str("file", a.str("out")).str("model", calib::model_name(cal.model));
+		j.num("camera_period_px", rep.setup.period_px);
+		j.boolean("reference_compact", cal.reference.compact).num("reference_model_rms_percent",
+									cal.reference.model_rms_percent);
+		j.num("reference_mape_percent", rep.reference_error.mape_percent);
+		j.num("reference_std_percent", rep.reference_error.std_percent);
+		j.num("reference_mxape_percent", rep.reference_error.mxape_percent);
+		if (rep.compensated) {
+			j.begin_array("iterations");
+			for (const auto &r : rep.comp.iterations)
+				j.begin_object()
+					.integer("iteration", r.iteration)
+					.num("mape_percent", r.error.mape_percent)
+					.num("std_percent", r.error.std_percent)
+					.num("mxape_percent", r.error.mxape_percent)
+					.end_object();
+			j.end_array();
+		}
+		if (f.geometric_ok) {
+			j.begin_object("geometric").num("h_p_mm", f.geometric.h_p).num("h_c_mm", f.geometric.h_c);
+			j.num("q_mm", f.geometric.q).boolean("h_c_fitted", f.geometric.h_c_fitted);
+			j.begin_array("target_rms_mm");
+			for (double x : f.geometric.target_rms_mm)
+				j.num(nullptr, x);
+			j.end_array().end_object();
+		}
+		if (f.per_pixel_ok) {
+			j.begin_object("per_pixel").num("rms_mm", f.per_pixel.rms_mm).begin_array("plane_rms_mm");
+			for (double x : f.per_pixel.plane_rms_mm)
+				j.num(nullptr, x);
+			j.end_array().end_object();
+		}
+		if (verified)
+			j.begin_object("verify")
+				.num("mean_mm", v.mean)
+				.num("mae_mm", v.mae)
+				.num("rms_mm", v.rms)
+				.num("top_mean_mm", v.top_mean)
+				.num("top_rms_mm", v.top_rms)
+				.num("lateral_rms_mm", v.lateral_rms)
+				.integer("pixels", v.pixels)
+				.integer("top_pixels", v.top_pixels)
+				.integer("top_gross", v.top_gross)
+				.end_object();
+		j.end_object();
+		std::printf("%s\n", j.text().c_str());
+	}
+	return Status::ok();
+}
+
+} // namespace
+
+FRINGE_COMMAND("calibrate", "calibrate the head: reference plane, targets of known height, height model", kUsage, run);
+
+} // namespace fringe::cli

@@ -1,0 +1,119 @@
+#include "calib/calibrate.hpp"
+
+namespace fringe::calib {
+
+namespace {
+
+// Captures with the calibration's pattern until the frame and its decode
+// pass the checks (or attempts run out).
+Status accepted_capture(const CalibrateStep &step, const Calibration &cal, const CalibrateOptions &opt,
+			const std::string &prompt, cv::Mat &frame, DecodeResult &dec, cv::Mat &phase, CaptureCheck &chk)
+{
+	RgbImage img;
+	Status s = render_pattern(cal.pattern, cal.profile, img);
+	if (!s)
+		return s;
+	for (int attempt = 1;; attempt++) {
+		if (opt.prompt && !(s = opt.prompt(prompt)))
+			return s;
+		s = step.capture(img, frame);
+		if (!s)
+			return s.context(step.target.name);
+		s = check_frame(frame, opt.limits, chk);
+		if (s && frame.cols == int(cal.width) && frame.rows == int(cal.height) &&
+		    (s = decode_frame(cal, frame, dec, phase)))
+			s = check_decode(dec, opt.limits, chk);
+		else if (s)
+			s = {Error::BadInput, "capture is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
+						      ", expected " + std::to_string(cal.width) + "x" + std::to_string(cal.height)};
+		if (s)
+			return s;
+		if (attempt >= opt.attempts)
+			return s.context(step.target.name);
+		if (opt.log)
+			opt.log(step.target.name + ": capture rejected: " + s.message() + "; try again");
+	}
+}
+
+} // namespace
+
+Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t w, uint32_t h,
+		 const CalibrateStep &reference, const std::vector<CalibrateStep> &targets, const CalibrateOptions &opt,
+		 Calibration &cal, CalibrateReport &rep)
+{
+	rep = CalibrateReport();
+	init_calibration(cal, pat, w, h, camera);
+	cal.profile = opt.profile;
+	cal.phase_corr = opt.phase_corr;
+	auto log = [&](const std::string &m) {
+		if (opt.log)
+			opt.log(m);
+	};
+	// 1. The bare plane: period and hue centres.
+	const std::string ref_prompt = "place the bare reference plane (flat, matt, filling the view): " +
+				       reference.target.name;
+	RgbImage img;
+	cv::Mat frame;
+	Status s = render_pattern(cal.pattern, cal.profile, img);
+	if (!s)
+		return s;
+	if (opt.prompt && !(s = opt.prompt(ref_prompt)))
+		return s;
+	if (!(s = reference.capture(img, frame)))
+		return s.context("reference plane");
+	if (!(s = measure_decode_setup(frame, cal, rep.setup, opt.limits)))
+		return s.context("reference plane");
+	log("reference plane: camera period " + std::to_string(rep.setup.period_px) + " px");
+	// 2. Compensation on the same plane.
+	if (opt.compensate) {
+		s = compensate(reference.capture, cal, opt.comp, rep.comp, opt.on_iteration);
+		if (!s)
+			return s;
+		rep.compensated = true;
+		cal.profile = rep.comp.profile;
+		cal.phase_corr = rep.comp.phase_corr;
+		log("compensation: best iteration " + std::to_string(rep.comp.best) + ", " + rep.comp.stop_reason);
+	}
+	// 3. The reference phase with the final pattern.
+	DecodeResult dec;
+	cv::Mat phase;
+	CalibrateStep ref_again = reference;
+	if (!(s = accepted_capture(ref_again, cal, opt, ref_prompt, frame, dec, phase, rep.reference_check)))
+		return s.context("reference plane");
+	if (!(s = set_reference(cal, phase, opt.compact_max_percent)))
+		return s;
+	{
+		PixelFrame pf(w, h, &cal.camera);
+		rep.reference_error = phase_error(phase, pf, cal.reference.model);
+		cal.phase_error_percent = rep.reference_error.mape_percent;
+	}
+	// 4. The targets.
+	std::vector<HeightTarget> ht;
+	cv::Mat ref = cal.reference_fringes();
+	for (const CalibrateStep &t : targets) {
+		std::string prompt = t.target.plane ? "place the plane at " : "place the object of height ";
+		prompt += std::to_string(t.target.height_mm) + " mm: " + t.target.name;
+		CaptureCheck chk;
+		if (!(s = accepted_capture(t, cal, opt, prompt, frame, dec, phase, chk)))
+			return s;
+		rep.target_checks.push_back(chk);
+		HeightTarget h_t;
+		h_t.name = t.target.name;
+		h_t.height_mm = t.target.height_mm;
+		h_t.phase = phase;
+		if (!t.target.plane) {
+			h_t.mask = object_mask(phase, ref);
+			if (cv::countNonZero(h_t.mask) < 100)
+				return {Error::Calibration, t.target.name + ": the object is not found (no pixels moved)"};
+		}
+		ht.push_back(h_t);
+	}
+	// 5. The model.
+	s = fit_models(cal, ht, opt.model, rep.fit);
+	if (!s)
+		return s;
+	cal.note = std::string("model ") + model_name(cal.model) + (rep.compensated ? ", compensated" : "");
+	return Status::ok();
+}
+
+} // namespace fringe::calib
