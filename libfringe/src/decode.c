@@ -225,9 +225,26 @@ static uint32_t make_fringes(const struct fringe_decoder *dec, const int32_t *po
 		for (b = a; b < e; b++) {
 			uint32_t w = (uint32_t)(pos[b + 1] - pos[b]);
 			uint32_t mv = val[b] > val[b + 1] ? val[b] - val[b + 1] : val[b + 1] - val[b];
+			uint32_t ref = 0, nref = 0;
 
 			if (w < half_min || w > half_max || mv < mod_min)
 				good = false;
+			/* against the same kind of half period two extrema away on each
+			 * side (the local period): a half cut by a depth step is off by
+			 * more than 30 %, a smooth change of scale is not */
+			if (b >= 2) {
+				ref += (uint32_t)(pos[b - 1] - pos[b - 2]);
+				nref++;
+			}
+			if (b + 3 < ne) {
+				ref += (uint32_t)(pos[b + 3] - pos[b + 2]);
+				nref++;
+			}
+			if (nref) {
+				ref /= nref;
+				if (10u * w > 13u * ref || 10u * w < 7u * ref)
+					good = false;
+			}
 		}
 		if (e - a == 2) {
 			uint32_t w = (uint32_t)(pos[e] - pos[a]);
@@ -290,7 +307,7 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 
 	gather(dec, grey ? NULL : cls, img, line, v_pad, code, pflag);
 	fringe__filter_q8(v_pad, len, dec->kernel_q15, dec->taps, vf);
-	ne = fringe__extrema(vf, len, (uint32_t)c->prominence_u8 << 8, ext_pos, ext_val, ext_max);
+	ne = fringe__extrema(vf, len, (uint32_t)c->prominence_u8 << 8, c->period_q16, ext_pos, ext_val, ext_max);
 	fringe__demod_line(vf, len, ext_pos, ext_val, ext_max, ne, c->demod, FRINGE__EXT_ZONE_TURN16, norm, wrapped,
 			   mod, &jf, &je);
 	if (!grey && je > jf) {
@@ -504,7 +521,7 @@ static int32_t line_period(const struct fringe_image *img, uint32_t orientation,
 		v[len + j] = v[len - 1];
 	}
 	fringe__filter_q8(v_pad, len, kernel, taps, vf);
-	ne = fringe__extrema(vf, len, DEFAULT_PROMINENCE << 8, pos, val, is_max);
+	ne = fringe__extrema(vf, len, DEFAULT_PROMINENCE << 8, 0, pos, val, is_max);
 	for (m = 0; m < ne; m++) {
 		if (is_max[m])
 			continue;
