@@ -1,6 +1,7 @@
 #include "platform/sim/board.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
@@ -151,6 +152,7 @@ public:
 	std::condition_variable cv_edges;
 	std::deque<Shown> history;
 	std::deque<int64_t> edges;
+	std::atomic<int> latency_frames{0}; // display frames from page flip to light: 1 once the projector is in pattern mode
 	bool trigger_open = false;
 	bool standby = false;
 
@@ -181,7 +183,11 @@ public:
 		if (vblank - t > static_cast<int64_t>(timeout_ms) * 1000000)
 			return {Error::Timeout, "sim display: no page flip within " + std::to_string(timeout_ms) + " ms"};
 		sleep_until_ns(vblank);
-		w_->push_pattern(std::move(copy), vblank);
+		// In pattern mode the DLPC350 shows a frame one frame after it
+		// arrives (hardware.md section 1.5): the flip completes at vblank,
+		// the light (and the trigger edge) comes one display period later.
+		int64_t on = vblank + w_->latency_frames * period;
+		w_->push_pattern(std::move(copy), on);
 		shown_ns = vblank;
 		return Status::ok();
 	}
@@ -429,6 +435,7 @@ public:
 		if (setup.frame_period_us == 0)
 			return {Error::Usage, "sim projector: frame period must be positive"};
 		setup_ = setup;
+		w_->latency_frames = setup.pattern_mode ? 1 : 0;
 		return Status::ok();
 	}
 	Status standby(bool on) override
