@@ -377,8 +377,14 @@ Status fit_geometric(const cv::Mat &ref_phase, const CameraModel &camera, const 
 		m.target_rms_mm[rows[i].t] += e * e;
 		cnt[rows[i].t]++;
 	}
-	for (size_t t = 0; t < targets.size(); t++)
+	for (size_t t = 0; t < targets.size(); t++) {
 		m.target_rms_mm[t] = cnt[t] ? std::sqrt(m.target_rms_mm[t] / cnt[t]) : kNaN;
+		if (!(m.target_rms_mm[t] < std::max(1.0, 0.05 * std::abs(targets[t].height_mm))))
+			return {Error::Calibration, "target " + targets[t].name + " does not fit a height of " +
+							    std::to_string(targets[t].height_mm) + " mm (residual " +
+							    std::to_string(m.target_rms_mm[t]) +
+							    " mm RMS): check the known height and its sign"};
+	}
 	out = m;
 	return Status::ok();
 }
