@@ -19,3 +19,10 @@ $(B)/platform/%.o: platform/%.cpp
 	$(call say,CXX,$<)
 	@mkdir -p $(@D)
 	$(Q)$(CXX) $(CXXFLAGS_HOST) $(DEPFLAGS) -c $< -o $@
+
+OUT ?= out/demo
+## demo: the main job on the simulated head: compensate, calibrate, scan the experiment scenes, accuracy table (OUT=dir)
+demo:
+	$(Q)$(MAKE) --no-print-directory deps
+	$(Q)$(MAKE) --no-print-directory host
+	$(Q)FRINGE=$(abspath $(FRINGE_BIN)) OUT=$(OUT) platform/sim/demo.sh

@@ -84,7 +84,8 @@ Status run(const Args &a)
 		HeightErrors e;
 		if (!(s = height_errors(r.height_mm, truth, lit, e)))
 			return s;
-		report_errors(a, board.source.substr(board.source.rfind('/') + 1), e, &j);
+		std::string name = board.source.substr(board.source.rfind('/') + 1);
+		report_errors(a, name.substr(0, name.rfind('.')), e, &j);
 	}
 	j.begin_array("files");
 	for (const auto &f : written)
