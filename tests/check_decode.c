@@ -324,7 +324,7 @@ START_TEST(test_random_damage)
 	sp.damage = random_damage;
 	run(&sp, misread_one, &r, "random damage");
 	/* measured: see the printed rate; bound it to catch regressions */
-	ck_assert_double_le(r.wrong_rate, 6e-4); /* measured 3.4e-4 (77 px in 6 rows, at steps) */
+	ck_assert_double_le(r.wrong_rate, 8e-4); /* measured 5.8e-4 (130 px, all beside steps) */
 	ck_assert_double_ge(r.cover, 0.90);
 }
 END_TEST

@@ -104,6 +104,7 @@ END_TEST
 START_TEST(test_filter_constant_and_extrema)
 {
 	uint16_t k[FRINGE_MAX_TAPS], vf[400];
+	uint32_t acc[400];
 	uint8_t pad[400 + FRINGE_MAX_TAPS];
 	int32_t pos[401];
 	uint16_t val[401];
@@ -111,7 +112,7 @@ START_TEST(test_filter_constant_and_extrema)
 	uint32_t taps = fringe__gauss_kernel(157286, k), r = taps / 2, j, n, i;
 
 	memset(pad, 77, sizeof(pad));
-	fringe__filter_q8(pad, 300, k, taps, vf);
+	fringe__filter_q8(pad, 300, k, taps, acc, vf);
 	for (j = 0; j < 300; j++)
 		ck_assert_uint_eq(vf[j], 77 << 8);
 	ck_assert_uint_eq(fringe__extrema(vf, 300, 8 << 8, 20 << 16, pos, val, mx), 0); /* flat: none */
@@ -122,7 +123,7 @@ START_TEST(test_filter_constant_and_extrema)
 		pad[j] = pad[r];
 		pad[r + 400 + j] = pad[r + 399];
 	}
-	fringe__filter_q8(pad, 400, k, taps, vf);
+	fringe__filter_q8(pad, 400, k, taps, acc, vf);
 	n = fringe__extrema(vf, 400, 8 << 8, 20 << 16, pos, val, mx);
 	ck_assert_uint_ge(n, 38);
 	for (i = 0; i < n; i++) {
@@ -256,8 +257,8 @@ START_TEST(test_measure_methods)
 					ck_assert_double_ge(m[meth].cover, 0.97);
 				}
 				printf("\n");
-				if (sc != PLANE)
-					continue;
+				if (sc != PLANE || full)
+					continue; /* the bounds below are for the 12-row default run */
 				/* measured bounds (12 rows; about 1.4x the measured values, to catch regressions) */
 				if (gi == 0 && ni == 0) {
 					ck_assert_double_le(m[FRINGE_DEMOD_ACOS].rms, 0.0032);

@@ -102,3 +102,18 @@ valgrind: $(TEST_C_BINS)
 			--errors-for-leak-kinds=definite ../$$t) || { echo "FAILED: valgrind $$t"; fail=1; }; done; \
 	[ $$fail = 0 ] && echo "valgrind: clean"
 .PHONY: valgrind
+
+# --- benchmark (native only) ------------------------------------------------
+BENCH_BIN := $(B)/tests/bench/bench_decode
+A64_LIB_DIR := $(B)-aarch64-size
+$(BENCH_BIN): $(B)/tests/bench/bench_decode.o $(TEST_COMMON_C_OBJS) $(LIB_A)
+	$(call say,LD,$@)
+	$(Q)$(CC) $(LDFLAGS_SAN) -o $@ $< $(TEST_COMMON_C_OBJS) $(LIB_A) -lpthread -lm
+
+## bench: decode benchmark at 1024x768 .. 4056x3040 (native only; BENCH_ARGS=--json for JSON)
+bench: $(BENCH_BIN)
+	$(Q)text=-1; if [ -z "$(CROSS_COMPILE)" ] && command -v aarch64-linux-gnu-gcc >/dev/null; then \
+		$(MAKE) --no-print-directory -s BUILDDIR=$(A64_LIB_DIR) CROSS_COMPILE=aarch64-linux-gnu- \
+			$(A64_LIB_DIR)/libfringe.a >/dev/null && \
+		text=$$(aarch64-linux-gnu-size -t $(A64_LIB_DIR)/libfringe.a | awk 'END {print $$1}'); fi; \
+	$(BENCH_BIN) --text-aarch64 $$text $(BENCH_ARGS)

@@ -86,7 +86,7 @@ FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct frin
 
 /* Workspace layout for one line of len pixels (every block 8-aligned). */
 struct layout {
-	size_t v_pad, code, pflag, mod, vf, norm, wrapped, ext_pos, ext_val, ext_max, fr, cand, bp, total;
+	size_t v_pad, code, pflag, mod, vf, norm, wrapped, ext_pos, ext_val, ext_max, fr, cand, bp, acc, total;
 	uint32_t fr_max;
 };
 
@@ -123,6 +123,8 @@ static void layout_of(uint32_t len, uint32_t taps, struct layout *l)
 	o = ALIGN8(o + 4u * l->fr_max);
 	l->bp = o;
 	o = ALIGN8(o + (size_t)FRINGE__ORDER_STATES * l->fr_max);
+	l->acc = o;
+	o = ALIGN8(o + 4u * len);
 	l->total = o;
 }
 
@@ -229,15 +231,15 @@ static uint32_t make_fringes(const struct fringe_decoder *dec, const int32_t *po
 
 			if (w < half_min || w > half_max || mv < mod_min)
 				good = false;
-			/* against the same kind of half period two extrema away on each
-			 * side (the local period): a half cut by a depth step is off by
-			 * more than 30 %, a smooth change of scale is not */
-			if (b >= 2) {
-				ref += (uint32_t)(pos[b - 1] - pos[b - 2]);
+			/* against the mean of the two neighbouring half periods (the
+			 * local period, which follows a smooth change of scale): a half
+			 * cut by a depth step is off by more than 30 % (most are) */
+			if (b >= 1) {
+				ref += (uint32_t)(pos[b] - pos[b - 1]);
 				nref++;
 			}
-			if (b + 3 < ne) {
-				ref += (uint32_t)(pos[b + 3] - pos[b + 2]);
+			if (b + 2 < ne) {
+				ref += (uint32_t)(pos[b + 2] - pos[b + 1]);
 				nref++;
 			}
 			if (nref) {
@@ -306,7 +308,7 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 	int32_t valid = 0;
 
 	gather(dec, grey ? NULL : cls, img, line, v_pad, code, pflag);
-	fringe__filter_q8(v_pad, len, dec->kernel_q15, dec->taps, vf);
+	fringe__filter_q8(v_pad, len, dec->kernel_q15, dec->taps, (uint32_t *)(void *)(ws + l->acc), vf);
 	ne = fringe__extrema(vf, len, (uint32_t)c->prominence_u8 << 8, c->period_q16, ext_pos, ext_val, ext_max);
 	fringe__demod_line(vf, len, ext_pos, ext_val, ext_max, ne, c->demod, FRINGE__EXT_ZONE_TURN16, norm, wrapped,
 			   mod, &jf, &je);
@@ -423,7 +425,7 @@ FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const s
 /* --- period estimate ----------------------------------------------------- */
 
 struct period_layout {
-	size_t v_pad, vf, pos, val, max, sp, hist, total;
+	size_t v_pad, vf, pos, val, max, sp, hist, acc, total;
 };
 
 #define PERIOD_TAPS_MAX 7 /* sigma 1 px -> 7 taps */
@@ -446,6 +448,8 @@ static void period_layout_of(uint32_t len, struct period_layout *l)
 	o = ALIGN8(o + 4u * (len / 2u + 2u));
 	l->hist = o;
 	o = ALIGN8(o + 4u * (len + 1u));
+	l->acc = o;
+	o = ALIGN8(o + 4u * len);
 	l->total = o;
 }
 
@@ -520,7 +524,7 @@ static int32_t line_period(const struct fringe_image *img, uint32_t orientation,
 		v_pad[j] = v[0];
 		v[len + j] = v[len - 1];
 	}
-	fringe__filter_q8(v_pad, len, kernel, taps, vf);
+	fringe__filter_q8(v_pad, len, kernel, taps, (uint32_t *)(void *)(ws + l->acc), vf);
 	ne = fringe__extrema(vf, len, DEFAULT_PROMINENCE << 8, 0, pos, val, is_max);
 	for (m = 0; m < ne; m++) {
 		if (is_max[m])

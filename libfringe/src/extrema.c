@@ -1,25 +1,6 @@
 /* Extrema of the filtered V with hysteresis and sub-pixel location. */
 #include "internal.h"
 
-/* Integer square root (floor) of a 64-bit value. */
-static uint32_t isqrt64(uint64_t x)
-{
-	uint64_t r = 0, bit = (uint64_t)1 << 62;
-
-	while (bit > x)
-		bit >>= 2;
-	while (bit) {
-		if (x >= r + bit) {
-			x -= r + bit;
-			r = (r >> 1) + bit;
-		} else {
-			r >>= 1;
-		}
-		bit >>= 2;
-	}
-	return (uint32_t)r;
-}
-
 /*
  * Stores one extremum whose samples span [i, l] (a plateau when l > i + 1).
  * A single sample (or a pair of equal ones) gets its sub-pixel offset from the vertex of the
@@ -29,13 +10,14 @@ static uint32_t isqrt64(uint64_t x)
  * cos w, si = sin w in Q15, from the period), the three samples of
  * C + A cos(w (x - t)) give exactly
  *     b - C = (a + c - 2b) / (2 (cos w - 1)),   A sin(w t) = (c - a) / (2 sin w),
- *     extremum = C +- A = b - (b - C) +- sqrt((b - C)^2 + (A sin w t)^2),
+ *     extremum = C +- A = b - (b - C) +- sqrt((b - C)^2 + (A sin w t)^2)
+ * (the root by its first-order expansion, A sin w t being small next to b - C),
  * which a parabola underestimates by up to ~1e-3 of the amplitude at 20 px
  * per period (enough to bend arccos near the extremum by 0.04 rad).
  * Otherwise (co == 0) the parabola's vertex b - (a - c) off_q8 / 1024.
  */
 static uint32_t emit(const uint16_t *vf, uint32_t len, uint32_t i, uint32_t l, uint8_t max, int32_t *pos,
-		     uint16_t *val, uint8_t *is_max, uint32_t cnt, int32_t co, int32_t si)
+		     uint16_t *val, uint8_t *is_max, uint32_t cnt, int32_t fbc, int32_t fq)
 {
 	int32_t a, b, c, den, off = 0, v;
 	int64_t bc, q, amp;
@@ -52,11 +34,13 @@ static uint32_t emit(const uint16_t *vf, uint32_t len, uint32_t i, uint32_t l, u
 			off = (a - c) * 128 / den;
 			off = off > 128 ? 128 : off < -128 ? -128 : off;
 			v = b - (a - c) * off / 1024;
-			if (co > 0 && co < 32768 && si > 0) {
-				/* q8 values; Q15 cos/sin: (a + c - 2b) * 2^15 / (2 (co - 2^15)) */
-				bc = ((int64_t)den * 32768) / (2 * (int64_t)(co - 32768));
-				q = ((int64_t)(c - a) * 32768) / (2 * (int64_t)si);
-				amp = isqrt64((uint64_t)(bc * bc + q * q));
+			if (fbc != 0 && fq != 0) {
+				/* q8 values; fbc = 2^16 / (2 (cos w - 1)), fq = 2^16 / (2 sin w) */
+				bc = ((int64_t)den * fbc) / 65536;
+				q = ((int64_t)(c - a) * fq) / 65536;
+				/* sqrt(bc^2 + q^2) = |bc| (1 + r / 2 - r^2 / 8 ...), r = (q / bc)^2 <= tan^2(w / 2):
+				 * the first term leaves under 1e-4 of the amplitude at P >= 12 px */
+				amp = bc ? (bc < 0 ? -bc : bc) + (q * q) / (2 * (bc < 0 ? -bc : bc)) : 0;
 				/* accept only a small correction of the parabola (a sane sinusoid) */
 				if ((max && bc > 0) || (!max && bc < 0)) {
 					int64_t e = b - bc + (max ? amp : -amp);
@@ -81,7 +65,7 @@ uint32_t fringe__extrema(const uint16_t *vf_q8, uint32_t len, uint32_t prom_q8, 
 {
 	uint32_t j, cnt = 0, hi, lo, hi_i = 0, hi_l = 0, lo_i = 0, lo_l = 0, v;
 	int dir = 0; /* +1 looking for a maximum, -1 for a minimum, 0 not yet known */
-	int32_t co = 0, si = 0;
+	int32_t co = 0, si = 0, fbc = 0, fq = 0;
 
 	if (len < 3)
 		return 0;
@@ -95,6 +79,10 @@ uint32_t fringe__extrema(const uint16_t *vf_q8, uint32_t len, uint32_t prom_q8, 
 
 		co = 32768 - 2 * (int32_t)fringe__rcos_q15_of_turn16(t);
 		si = 32768 - 2 * (int32_t)fringe__rcos_q15_of_turn16((t - 16384u) & 0xFFFFu);
+		if (co > 0 && co < 32768 && si > 0) {
+			fbc = (int32_t)(((int64_t)32768 << 16) / (2 * (int64_t)(co - 32768)));
+			fq = (int32_t)(((int64_t)32768 << 16) / (2 * (int64_t)si));
+		}
 	}
 	hi = lo = vf_q8[0];
 	for (j = 1; j < len; j++) {
@@ -116,12 +104,12 @@ uint32_t fringe__extrema(const uint16_t *vf_q8, uint32_t len, uint32_t prom_q8, 
 			}
 		}
 		if (dir >= 0 && v + prom_q8 <= hi) {
-			cnt = emit(vf_q8, len, hi_i, hi_l, 1, pos_q8, val_q8, is_max, cnt, co, si);
+			cnt = emit(vf_q8, len, hi_i, hi_l, 1, pos_q8, val_q8, is_max, cnt, fbc, fq);
 			dir = -1;
 			lo = v;
 			lo_i = lo_l = j;
 		} else if (dir <= 0 && v >= lo + prom_q8) {
-			cnt = emit(vf_q8, len, lo_i, lo_l, 0, pos_q8, val_q8, is_max, cnt, co, si);
+			cnt = emit(vf_q8, len, lo_i, lo_l, 0, pos_q8, val_q8, is_max, cnt, fbc, fq);
 			dir = 1;
 			hi = v;
 			hi_i = hi_l = j;

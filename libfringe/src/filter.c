@@ -49,23 +49,28 @@ uint32_t fringe__gauss_kernel(uint32_t sigma_px_q16, uint16_t *kernel_q15)
 }
 
 /* Q15 taps times DN give DN * 2^15; rounding >> 7 leaves DN * 2^8 (q8),
- * at most 255 * 32768 >> 7 = 65280. Symmetric taps are folded. */
+ * at most 255 * 32768 >> 7 = 65280. Symmetric taps are folded; the loops
+ * run tap by tap over the whole line (acc, len uint32) so they vectorise. */
 void fringe__filter_q8(const uint8_t *v_pad, uint32_t len, const uint16_t *kernel_q15, uint32_t taps,
-		       uint16_t *out_q8)
+		       uint32_t *acc, uint16_t *out_q8)
 {
 	uint32_t r = (taps - 1) / 2, j, t;
+	const uint8_t *c = v_pad + r;
 
 	if (taps == 1) {
 		for (j = 0; j < len; j++)
 			out_q8[j] = (uint16_t)(v_pad[j] << 8);
 		return;
 	}
-	for (j = 0; j < len; j++) {
-		const uint8_t *c = v_pad + j + r;
-		uint32_t acc = kernel_q15[r] * (uint32_t)c[0] + 64u;
+	for (j = 0; j < len; j++)
+		acc[j] = kernel_q15[r] * (uint32_t)c[j] + 64u;
+	for (t = 1; t <= r; t++) {
+		const uint8_t *lo = c - t, *hi = c + t;
+		uint32_t k = kernel_q15[r + t];
 
-		for (t = 1; t <= r; t++)
-			acc += kernel_q15[r + t] * (uint32_t)(c[t] + c[-(int32_t)t]);
-		out_q8[j] = (uint16_t)(acc >> 7);
+		for (j = 0; j < len; j++)
+			acc[j] += k * (uint32_t)(lo[j] + hi[j]);
 	}
+	for (j = 0; j < len; j++)
+		out_q8[j] = (uint16_t)(acc[j] >> 7);
 }

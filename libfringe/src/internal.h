@@ -156,9 +156,9 @@ uint32_t fringe__gauss_kernel(uint32_t sigma_px_q16, uint16_t *kernel_q15);
 
 /* Low-pass filter: out_q8[j] = sum_t kernel[t] v[j + t - r] in DN * 256,
  * r = (taps - 1) / 2. v_pad holds the line with r samples of edge padding
- * on each side (v_pad[r + j] = v[j]). */
+ * on each side (v_pad[r + j] = v[j]); acc is scratch of len uint32. */
 void fringe__filter_q8(const uint8_t *v_pad, uint32_t len, const uint16_t *kernel_q15, uint32_t taps,
-		       uint16_t *out_q8);
+		       uint32_t *acc, uint16_t *out_q8);
 
 /* Extrema with hysteresis of filtered V (q8) along a line: alternating
  * maxima and minima, each standing at least prom_q8 above (below) the

@@ -1,0 +1,252 @@
+/*
+ * Decode benchmark (make bench): synthetic frames (tests/common camera
+ * model, 16 distinct rows tiled to the full height) at 1024x768, 1280x960,
+ * 1920x1080 and 4056x3040, decoded by fringe_decode_lines() on 1 thread and
+ * on one thread per core (line bands). Reports ns per pixel, frames per
+ * second, the ratio to a memcpy of the frame and to one plain RGB -> HSV
+ * pass (fringe_rgb_to_hsv_row) measured in the same run (medians of the
+ * repeats), workspace and table bytes. --json prints one JSON object.
+ * Options: --json, --repeat N, --sizes WxH[,WxH...], --text-aarch64 BYTES.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "../libfringe/src/internal.h"
+#include "common/frame.h"
+
+static double now(void)
+{
+	struct timespec t;
+
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return t.tv_sec + t.tv_nsec * 1e-9;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return x < y ? -1 : x > y;
+}
+
+static double median(double *v, int n)
+{
+	qsort(v, (size_t)n, sizeof(double), cmp_d);
+	return n & 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct job {
+	const struct fringe_decoder *dec;
+	const struct fringe_image *img;
+	const struct fringe_decode_out *out;
+	uint32_t l0, l1;
+	void *work;
+	size_t ws;
+	int32_t ret;
+};
+
+static void *run_job(void *p)
+{
+	struct job *j = p;
+
+	j->ret = fringe_decode_lines(j->dec, j->img, j->l0, j->l1, j->work, j->ws, j->out);
+	return NULL;
+}
+
+static double decode_once(const struct fringe_decoder *dec, const struct fringe_image *img,
+			  const struct fringe_decode_out *out, struct job *jobs, int threads)
+{
+	pthread_t th[64];
+	double t0 = now();
+	int i;
+
+	for (i = 0; i < threads; i++) {
+		jobs[i].dec = dec;
+		jobs[i].img = img;
+		jobs[i].out = out;
+		jobs[i].l0 = (uint32_t)((uint64_t)dec->lines * (uint64_t)i / (uint64_t)threads);
+		jobs[i].l1 = (uint32_t)((uint64_t)dec->lines * (uint64_t)(i + 1) / (uint64_t)threads);
+		if (i)
+			pthread_create(&th[i], NULL, run_job, &jobs[i]);
+	}
+	run_job(&jobs[0]);
+	for (i = 1; i < threads; i++)
+		pthread_join(th[i], NULL);
+	return now() - t0;
+}
+
+int main(int argc, char **argv)
+{
+	static const uint32_t def_sizes[][2] = {{1024, 768}, {1280, 960}, {1920, 1080}, {4056, 3040}};
+	uint32_t sizes[16][2];
+	int nsizes = 4, json = 0, repeat = 5, cores = (int)sysconf(_SC_NPROCESSORS_ONLN), s, a;
+	long text_a64 = -1;
+	static struct fringe_pattern pat;
+	struct fringe_pattern_config pc = {0};
+	char results[8192] = "";
+	size_t rl = 0;
+
+	memcpy(sizes, def_sizes, sizeof(def_sizes));
+	for (a = 1; a < argc; a++) {
+		if (!strcmp(argv[a], "--json")) {
+			json = 1;
+		} else if (!strcmp(argv[a], "--repeat") && a + 1 < argc) {
+			repeat = atoi(argv[++a]);
+		} else if (!strcmp(argv[a], "--text-aarch64") && a + 1 < argc) {
+			text_a64 = atol(argv[++a]);
+		} else if (!strcmp(argv[a], "--sizes") && a + 1 < argc) {
+			char *p = argv[++a];
+
+			nsizes = 0;
+			while (*p && nsizes < 16) {
+				unsigned w, h;
+
+				if (sscanf(p, "%ux%u", &w, &h) != 2)
+					break;
+				sizes[nsizes][0] = w;
+				sizes[nsizes++][1] = h;
+				p = strchr(p, ',');
+				if (!p)
+					break;
+				p++;
+			}
+		} else {
+			fprintf(stderr, "usage: %s [--json] [--repeat N] [--sizes WxH,...] [--text-aarch64 BYTES]\n", argv[0]);
+			return 2;
+		}
+	}
+	if (cores < 1)
+		cores = 1;
+	if (cores > 64)
+		cores = 64;
+	if (repeat < 1)
+		repeat = 1;
+	pc.width = 1024;
+	pc.height = 768;
+	if (fringe_pattern_init(&pat, &pc) < 0)
+		return 1;
+	if (!json) {
+		printf("libfringe %u.%u.%u decode benchmark (%s path), %d cores, median of %d\n", FRINGE_VERSION_MAJOR,
+		       FRINGE_VERSION_MINOR, FRINGE_VERSION_PATCH, fringe_simd_arch(), cores, repeat);
+		printf("%-10s %3s %8s %8s %8s %8s %9s %9s\n", "size", "thr", "ns/px", "fps", "xmemcpy", "xhsv", "ws B/px",
+		       "speedup");
+	}
+	for (s = 0; s < nsizes; s++) {
+		uint32_t W = sizes[s][0], H = sizes[s][1], y;
+		struct frame_spec sp = {0};
+		struct frame tile;
+		struct fringe_image img;
+		struct fringe_decode_config cfg;
+		struct fringe_decoder dec;
+		struct fringe_decode_out out = {0};
+		size_t ws, n = (size_t)W * H, i;
+		uint8_t *data, *copy, *sv, *vv;
+		uint16_t *hv;
+		double *t = malloc(sizeof(double) * (size_t)repeat), t_mem, t_hsv, t1 = 0;
+		struct job jobs[64];
+		int th, r;
+
+		sp.pat = &pat;
+		sp.width = W;
+		sp.height = 16;
+		sp.scale = 1003.0 / W; /* the pattern fills the frame */
+		sp.cam.blur = 0.7;
+		sp.cam.noise = 2;
+		frame_make(&tile, &sp);
+		data = malloc(3 * n);
+		copy = malloc(3 * n);
+		for (y = 0; y < H; y++)
+			memcpy(data + (size_t)y * 3 * W, tile.data + (size_t)(y % 16) * tile.stride, 3 * W);
+		img = (struct fringe_image){data, W, H, 3 * W, FRINGE_FMT_RGB888};
+		frame_decode_config(&sp, &cfg);
+		cfg.height = H;
+		if ((r = fringe_decoder_init(&dec, &cfg)) < 0) {
+			fprintf(stderr, "init: %s\n", fringe_strerror(r));
+			return 1;
+		}
+		ws = fringe_decode_workspace_size(&dec);
+		out.phase_q16 = malloc(4 * n);
+		out.flags = malloc(n);
+		out.quality = malloc(n);
+		hv = malloc(2 * (size_t)W);
+		sv = malloc(W);
+		vv = malloc(W);
+		for (i = 0; i < 64; i++) {
+			jobs[i].work = malloc(ws);
+			jobs[i].ws = ws;
+		}
+		/* references: memcpy of the frame, one RGB -> HSV pass */
+		memcpy(copy, data, 3 * n);
+		for (a = 0; a < repeat; a++) {
+			double t0 = now();
+
+			memcpy(copy, data, 3 * n);
+			t[a] = now() - t0;
+		}
+		t_mem = median(t, repeat);
+		for (a = 0; a < repeat; a++) {
+			double t0 = now();
+
+			for (y = 0; y < H; y++)
+				fringe_rgb_to_hsv_row(data + (size_t)y * 3 * W, FRINGE_FMT_RGB888, W, hv, sv, vv);
+			t[a] = now() - t0;
+		}
+		t_hsv = median(t, repeat);
+		for (th = 1; th <= cores; th = th == 1 && cores > 1 ? cores : cores + 1) {
+			double tm;
+
+			decode_once(&dec, &img, &out, jobs, th); /* warm-up */
+			for (a = 0; a < repeat; a++)
+				t[a] = decode_once(&dec, &img, &out, jobs, th);
+			tm = median(t, repeat);
+			if (th == 1)
+				t1 = tm;
+			for (i = 0; i < (size_t)th; i++)
+				if (jobs[i].ret < 0) {
+					fprintf(stderr, "decode: %s\n", fringe_strerror(jobs[i].ret));
+					return 1;
+				}
+			if (!json)
+				printf("%4ux%-5u %3d %8.2f %8.1f %8.1f %8.2f %9.1f %9.2f\n", W, H, th, tm * 1e9 / n, 1 / tm,
+				       tm / t_mem, tm / t_hsv, (double)ws / W, t1 / tm);
+			rl += (size_t)snprintf(results + rl, sizeof(results) - rl,
+					       "%s{\"width\":%u,\"height\":%u,\"threads\":%d,\"ns_per_pixel\":%.3f,\"fps\":%.2f,"
+					       "\"ratio_memcpy\":%.2f,\"ratio_hsv\":%.3f,\"speedup\":%.3f,\"workspace_bytes\":%zu,"
+					       "\"workspace_bytes_per_px_width\":%.2f,\"memcpy_ns_per_pixel\":%.3f,"
+					       "\"hsv_ns_per_pixel\":%.3f}",
+					       rl ? "," : "", W, H, th, tm * 1e9 / n, 1 / tm, tm / t_mem, tm / t_hsv, t1 / tm, ws,
+					       (double)ws / W, t_mem * 1e9 / n, t_hsv * 1e9 / n);
+		}
+		for (i = 0; i < 64; i++)
+			free(jobs[i].work);
+		free(out.phase_q16);
+		free(out.flags);
+		free(out.quality);
+		free(hv);
+		free(sv);
+		free(vv);
+		free(data);
+		free(copy);
+		free(t);
+		frame_free(&tile);
+	}
+	if (json) {
+		printf("{\"library\":\"libfringe\",\"version\":\"%u.%u.%u\",\"simd\":\"%s\",\"cores\":%d,\"repeat\":%d,"
+		       "\"table_bytes\":%zu,\"text_bytes_aarch64\":%ld,\"results\":[%s]}\n",
+		       FRINGE_VERSION_MAJOR, FRINGE_VERSION_MINOR, FRINGE_VERSION_PATCH, fringe_simd_arch(), cores, repeat,
+		       fringe__table_bytes(), text_a64, results);
+	} else {
+		printf("tables: %zu bytes; .text of libfringe for aarch64: %s\n", fringe__table_bytes(),
+		       text_a64 >= 0 ? "" : "not measured (no aarch64 build)");
+		if (text_a64 >= 0)
+			printf("  %ld bytes\n", text_a64);
+		printf("targets: <= 10 ns/px on one core, <= 64 B workspace per px of width, <= 64 KiB tables, "
+		       "2-thread speed-up >= 1.8x\n");
+	}
+	return 0;
+}
