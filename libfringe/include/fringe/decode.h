@@ -93,7 +93,10 @@ enum fringe_px_flag {
 
 /* Output planes: each width * height elements, row-major in camera
  * coordinates (whatever the orientation); only the lines decoded are
- * written. Every pointer may be NULL if that plane is not wanted. */
+ * written. Every pointer may be NULL if that plane is not wanted.
+ * In grey mode phase_q16 holds the wrapped phase (order 0, so < 65536)
+ * where the pixel is valid, order is FRINGE_ORDER_UNKNOWN and code is
+ * FRINGE_CODE_UNKNOWN. */
 struct fringe_decode_out {
 	uint32_t *phase_q16;       /* absolute phase (colour mode), FRINGE_PHASE_INVALID where invalid */
 	uint8_t *flags;            /* enum fringe_px_flag */
@@ -119,7 +122,9 @@ struct fringe_decoder {
 	uint16_t window_pos[FRINGE_MAX_WINDOWS]; /* window code (base-k number) -> fringe index, or 0xFFFF */
 };
 
-/* Validates cfg and prepares dec. Returns 0, FRINGE_ERR_INVAL (a missing or
+/* Validates cfg and prepares dec; dec->cfg then holds cfg with every
+ * default resolved (demod names the method FRINGE_DEMOD_DEFAULT chose,
+ * classify the hue centres in use). Returns 0, FRINGE_ERR_INVAL (a missing or
  * absurd parameter), FRINGE_ERR_RANGE (pattern not decodable: k, n or a
  * repeated window) or FRINGE_ERR_CORRUPT (fringe_pattern_check fails). */
 FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct fringe_decode_config *cfg);
