@@ -463,15 +463,15 @@ START_TEST(test_band_split_formats_orientation)
 		}
 	ck_assert(frame_out_guards_ok(&c));
 	/* NULL planes are skipped */
-	memset(&b.o, 0, sizeof(b.o));
 	{
 		uint8_t *fl = malloc(n);
 		size_t ws = fringe_decode_workspace_size(&dec);
 		uint64_t *work = malloc(ws);
+		struct fringe_decode_out only = {0};
 
-		b.o.flags = fl;
+		only.flags = fl;
 		img = (struct fringe_image){f.data, f.width, f.height, f.stride, FRINGE_FMT_RGB888};
-		ck_assert_int_gt(fringe_decode_lines(&dec, &img, 0, f.height, work, ws, &b.o), 0);
+		ck_assert_int_gt(fringe_decode_lines(&dec, &img, 0, f.height, work, ws, &only), 0);
 		ck_assert(!memcmp(fl, a.o.flags, n));
 		free(fl);
 		free(work);
@@ -479,8 +479,8 @@ START_TEST(test_band_split_formats_orientation)
 	free(padded);
 	free(tr);
 	frame_out_free(&a);
+	frame_out_free(&b);
 	frame_out_free(&c);
-	b.n = 0;
 	frame_free(&f);
 }
 END_TEST
