@@ -12,7 +12,9 @@
 
 #include "calib/calibrate.hpp"
 #include "calib_common.hpp"
+#include "boards.hpp"
 #include "cli.hpp"
+#include "io/image_file.hpp"
 #include "core/json.hpp"
 
 namespace fringe::cli {
@@ -40,7 +42,10 @@ options:
   --pattern FILE            pattern description (default: the default pattern at the projector size)
   --camera-scene SCENE      recorded frames: take the camera model from this scene file
   --verify SCENE            sim: measure this scene afterwards and report the height error
-  --wait SECONDS            interactive: before each capture wait for Enter (at most SECONDS)
+  --wait SECONDS            interactive: before each capture wait for Enter (at most SECONDS;
+                            default 600 on a real head)
+  --board rpi [--config F]  calibrate the real head: each target in --targets/--objects is then a
+                            label (NAME=HEIGHT_MM) and you place it when asked
   --seed N                  simulated camera noise seed (default 1)
   --camera-scale F          simulated camera resolution factor, 0.25..1 (default 1)
   --out FILE                the calibration file (YAML)
@@ -80,23 +85,24 @@ Status parse_list(const std::string &text, const char *opt, std::vector<std::pai
 // A recorded frame: the same image whatever is projected.
 calib::Capture file_capture(const std::string &path)
 {
-	return [path](const RgbImage &, cv::Mat &frame) -> Status {
-		frame = cv::imread(path, cv::IMREAD_COLOR);
-		if (frame.empty())
-			return {Error::NotFound, "cannot read image " + path};
-		return Status::ok();
-	};
+	return [path](const RgbImage &, cv::Mat &frame) -> Status { return read_frame(path, frame); };
 }
 
-struct Board {
+struct Sources {
+	std::unique_ptr<cli::Board> real; // --board rpi: every target is captured on this head
+	calib::Capture real_capture;
 	bool sim = false;
 	std::shared_ptr<sim::Scene> first; // the reference scene (camera, projector)
 	double scale = 1;
 	uint64_t seed = 1;
 };
 
-Status step_for(Board &b, const std::string &file, calib::CalibrateStep &st)
+Status step_for(Sources &b, const std::string &file, calib::CalibrateStep &st)
 {
+	if (b.real) { // the user places the target named `file`; the prompt says which
+		st.capture = b.real_capture;
+		return Status::ok();
+	}
 	if (is_image(file)) {
 		st.capture = file_capture(file);
 		return Status::ok();
@@ -220,7 +226,7 @@ Status wait_enter(const Args &a, double seconds, const std::string &prompt)
 Status run(const Args &a)
 {
 	Status s = a.only({"reference", "targets", "objects", "model", "compensate", "profile", "pattern", "camera-scene",
-			   "verify", "wait", "seed", "camera-scale", "out"});
+			   "verify", "wait", "seed", "camera-scale", "out", "board", "config"});
 	if (!s)
 		return s;
 	long iters, seed;
@@ -246,9 +252,17 @@ Status run(const Args &a)
 	if (planes.empty() && objects.empty())
 		return {Error::Usage, "give the targets of known height: --targets and/or --objects"};
 
-	Board board;
+	Sources board;
 	board.scale = scale;
 	board.seed = static_cast<uint64_t>(seed);
+	if (a.str("board", "sim") != "sim") { // a real head: targets are labels, the user places each
+		board.real = std::make_unique<cli::Board>();
+		if (!(s = open_board(a, *board.real)))
+			return s;
+		board.real_capture = calib::head_capture(board.real->head);
+		if (wait_s <= 0)
+			wait_s = 600;
+	}
 	calib::CalibrateStep ref;
 	ref.target.name = a.str("reference");
 	if (!(s = step_for(board, ref.target.name, ref)))
@@ -281,7 +295,17 @@ Status run(const Args &a)
 		pw = sc.projector.width;
 		ph = sc.projector.height;
 	}
-	if (board.sim) {
+	if (board.real) {
+		Head &h = board.real->head;
+		camera = h.camera_model;
+		pw = h.display->width();
+		ph = h.display->height();
+		cw = h.camera_config.width;
+		chh = h.camera_config.height;
+		if (!cw || !chh)
+			return {Error::Usage, "board " + board.real->name + ": set the camera size in the board file "
+					      "(the calibration is made for one frame size)"};
+	} else if (board.sim) {
 		cw = camera.width;
 		chh = camera.height;
 	} else {

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "calib/compensate.hpp"
+#include "boards.hpp"
 #include "calib_common.hpp"
 #include "cli.hpp"
 #include "core/json.hpp"
@@ -35,6 +36,7 @@ after). --json prints {"iterations": [{"iteration", "mape_percent",
 
 options:
   --scene FILE       simulated head: the scene of the bare plane (platform/sim/scenes/plane_0.yaml)
+  --board rpi [--config FILE]   the real head instead (the bare plate in front of it)
   --pattern FILE     pattern description (fringe pattern); default: the default pattern at the projector's size
   --iterations N     maximum profile updates (default 10)
   --damping F        update damping lambda, 0.05..1.5 (default 1)
@@ -52,7 +54,7 @@ example:
 Status run(const Args &a)
 {
 	Status s = a.only({"scene", "pattern", "iterations", "damping", "update", "phase-corr", "seed", "camera-scale",
-			   "out"});
+			   "out", "board", "config"});
 	if (!s)
 		return s;
 	long iters, seed;
@@ -60,22 +62,47 @@ Status run(const Args &a)
 	if (!(s = a.integer("iterations", 10, 1, 100, iters)) || !(s = a.num("damping", 1.0, 0.05, 1.5, damping)) ||
 	    !(s = a.integer("seed", 1, 0, 1L << 40, seed)) || !(s = a.num("camera-scale", 1.0, 0.25, 1.0, scale)))
 		return s;
-	if (!a.has("scene"))
-		return {Error::Usage, "--scene FILE is required (the board's bare reference plane; --board comes later)"};
 	if (!a.has("out"))
 		return {Error::Usage, "--out DIR is required"};
 	const std::string dir = a.str("out");
-	auto scene = std::make_shared<sim::Scene>();
-	if (!(s = sim::load_scene(a.str("scene"), *scene)))
-		return s;
-	sim_scale_camera(*scene, scale);
+	// The capture: the simulated head renders --scene (the bare plane); a
+	// real head (--board rpi) photographs whatever plate is in front of it.
 	auto pat = std::make_unique<fringe_pattern>();
-	if (!(s = load_or_default_pattern(a, scene->projector.width, scene->projector.height, *pat)))
-		return s;
-	calib::Capture capture = sim_capture(scene, static_cast<uint64_t>(seed));
+	calib::Capture capture;
+	CameraModel camera;
+	uint32_t cw = 0, chh = 0;
+	std::unique_ptr<Board> real;
+	if (a.str("board", "sim") != "sim") {
+		real = std::make_unique<Board>();
+		if (!(s = open_board(a, *real)))
+			return s;
+		Head &h = real->head;
+		camera = h.camera_model;
+		cw = h.camera_config.width;
+		chh = h.camera_config.height;
+		if (!cw || !chh)
+			return {Error::Usage, "board " + real->name + ": set the camera size in the board file"};
+		if (!(s = load_or_default_pattern(a, h.display->width(), h.display->height(), *pat)))
+			return s;
+		capture = calib::head_capture(h);
+		info(a, "compensate: place the bare reference plate (flat, matt, filling the view)");
+	} else {
+		if (!a.has("scene"))
+			return {Error::Usage, "--scene FILE is required on the simulated head (its bare reference plane)"};
+		auto scene = std::make_shared<sim::Scene>();
+		if (!(s = sim::load_scene(a.str("scene"), *scene)))
+			return s;
+		sim_scale_camera(*scene, scale);
+		if (!(s = load_or_default_pattern(a, scene->projector.width, scene->projector.height, *pat)))
+			return s;
+		capture = sim_capture(scene, static_cast<uint64_t>(seed));
+		camera = scene->camera;
+		cw = scene->camera.width;
+		chh = scene->camera.height;
+	}
 
 	calib::Calibration cal;
-	calib::init_calibration(cal, *pat, scene->camera.width, scene->camera.height, scene->camera);
+	calib::init_calibration(cal, *pat, cw, chh, camera);
 	RgbImage img;
 	cv::Mat frame;
 	if (!(s = calib::render_pattern(*pat, {}, img)) || !(s = capture(img, frame)))
