@@ -102,3 +102,33 @@ valgrind: $(TEST_C_BINS)
 			--errors-for-leak-kinds=definite ../$$t) || { echo "FAILED: valgrind $$t"; fail=1; }; done; \
 	[ $$fail = 0 ] && echo "valgrind: clean"
 .PHONY: valgrind
+
+# --- the emulated scanner head (tests/emulated-head) -------------------------
+# The real device backends against kernel-emulated devices (vimc, gpio-sim,
+# a DLPC350 HID gadget on dummy_hcd, vkms) in a qemu guest that runs on this
+# machine's own root. The guest is prepared once into $(B)/emulated-head/guest.
+EMUHEAD := $(B)/emulated-head
+EMUHEAD_EMU := $(EMUHEAD)/dlpc350_emu
+EMUHEAD_CHECKS := $(EMUHEAD)/hw_checks
+EMUHEAD_CHECKS_OBJ := $(B)/tests/emulated-head/hw_checks.o
+
+$(EMUHEAD_EMU): tests/emulated-head/dlpc350_emu.c
+	$(call say,CC,$<)
+	@mkdir -p $(@D)
+	$(Q)$(CC) -std=gnu99 $(OPT) -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes $(EXTRA_CFLAGS) -o $@ $<
+
+$(EMUHEAD_CHECKS): $(EMUHEAD_CHECKS_OBJ) $(PLATFORM_AS) $(HOST_A) $(LIB_A)
+	$(call say,LD,$@)
+	@mkdir -p $(@D)
+	$(Q)$(CXX) $(LDFLAGS_SAN) -o $@ $< $(HOST_LINK)
+
+-include $(EMUHEAD_CHECKS_OBJ:.o=.d)
+
+## emulated-head: the real device backends in a qemu guest on emulated camera, GPIO, USB projector, display
+emulated-head:
+	$(Q)platform/deps.sh emulated-head $(PLATFORM)
+	$(Q)$(MAKE) --no-print-directory $(EMUHEAD_EMU) $(EMUHEAD_CHECKS) $(if $(FRINGE_SRCS),$(FRINGE_BIN))
+	$(Q)$(if $(FRINGE_SRCS),,echo "emulated-head: no fringe command in the tree: 'fringe devices' is not run")
+	$(Q)tests/emulated-head/prepare.sh $(EMUHEAD)/guest
+	$(Q)tests/emulated-head/run.sh $(EMUHEAD)/guest $(EMUHEAD)/run $(EMUHEAD_CHECKS) $(EMUHEAD_EMU) \
+		$(if $(FRINGE_SRCS),$(FRINGE_BIN))
