@@ -133,7 +133,7 @@ else
 fi
 
 # --- the DLPC350 emulator ---------------------------------------------------------------
-export EMUHEAD_EMU_CTL=/run/dlpc350emu.ctl EMUHEAD_EMU_LOG=$R/dlpc350emu.log
+export EMUHEAD_EMU_CTL=/run/dlpc350emu.ctl EMUHEAD_EMU_LOG=/run/dlpc350emu.log
 if [ $usb_ok = 1 ]; then
 	mkfifo $EMUHEAD_EMU_CTL
 	"$EMUHEAD_EMU" --hidg /dev/hidg0 --ctl $EMUHEAD_EMU_CTL --log $EMUHEAD_EMU_LOG \
@@ -182,6 +182,7 @@ if [ -n "$EMUHEAD_FRINGE" ] && [ -x "$EMUHEAD_FRINGE" ]; then
 fi
 
 [ -n "${EMUHEAD_EMU_PID:-}" ] && kill $EMUHEAD_EMU_PID 2> /dev/null
+[ -f "$EMUHEAD_EMU_LOG" ] && cp "$EMUHEAD_EMU_LOG" $R/
 pass=$(grep -c '^PASS ' $SUMMARY)
 fail=$(grep -c '^FAIL ' $SUMMARY)
 echo "SUMMARY $pass passed, $fail failed" >> $SUMMARY
