@@ -122,6 +122,10 @@ $(EMUHEAD_CHECKS): $(EMUHEAD_CHECKS_OBJ) $(PLATFORM_AS) $(HOST_A) $(LIB_A)
 	@mkdir -p $(@D)
 	$(Q)$(CXX) $(LDFLAGS_SAN) -o $@ $< $(HOST_LINK)
 
+# The session check decodes with the real libfringe when its core is in the tree.
+EMUHEAD_CORE ?= $(if $(LIB_SRCS),1)
+$(EMUHEAD_CHECKS_OBJ): CXXFLAGS_HOST += $(if $(EMUHEAD_CORE),-DEMUHEAD_CORE)
+
 -include $(EMUHEAD_CHECKS_OBJ:.o=.d)
 
 ## emulated-head: the real device backends in a qemu guest on emulated camera, GPIO, USB projector, display
