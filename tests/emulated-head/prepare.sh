@@ -186,7 +186,7 @@ GUEST_KVER=$GUEST_KVER
 GUEST_PKGVER=$GUEST_PKGVER
 GUEST_KERNEL=$kimg/boot/vmlinuz-$GUEST_KVER
 GUEST_INITRD=$initrd
-GUEST_MODULES=$modroot/lib/modules
+GUEST_MODULES=modroot/lib/modules
 EOF
 mv "$OUT/guest.env.tmp" "$OUT/guest.env"
 step "ready" "$OUT/guest.env (total $(elapsed $t0))"

@@ -10,8 +10,10 @@
 #   EMUHEAD_GROUPS (default "camera gpio projector display session"),
 #   EMUHEAD_GROUP_TIMEOUT (per group, s; default 150),
 #   EMUHEAD_ACCEL (kvm|tcg; default: kvm only on real VMX/SVM KVM).
-# Every path must be visible in the guest at the same place: the guest sees
-# this machine's root, except /tmp, /run and /var/tmp (its own tmpfs).
+# The guest sees this machine's root read-only (less /tmp, /run and
+# /var/tmp, its own tmpfs), RUN_DIR read-write at /run/emuhead and GUEST_DIR
+# read-only at /run/emuhead-guest; the binaries and guest.sh are copied into
+# RUN_DIR/bin, so the tree may live anywhere.
 set -euo pipefail
 [ $# -ge 4 ] || { echo "usage: $0 GUEST_DIR RUN_DIR HW_CHECKS DLPC350_EMU [FRINGE]" >&2; exit 2; }
 abs() { echo "$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"; }
@@ -30,15 +32,15 @@ die() { echo "emulated-head: run: $*" >&2; exit 1; }
 for f in "$GUEST_KERNEL" "$GUEST_INITRD" "$checks" "$emu"; do
 	[ -e "$f" ] || die "missing $f"
 done
-case "$run$checks$emu$here" in
-/tmp/* | */tmp/* | /run/* | /var/tmp/*) die "paths under /tmp, /run or /var/tmp are not visible in the guest: $run $checks" ;;
-esac
 
-rm -rf "$run" && mkdir -p "$run"
+rm -rf "$run" && mkdir -p "$run/bin"
+cp "$here/guest.sh" "$checks" "$emu" "$run/bin/"
+[ -n "$fringe" ] && cp "$fringe" "$run/bin/"
+G=/run/emuhead/bin
 cat > "$run/run.env" << EOF
-EMUHEAD_CHECKS=$checks
-EMUHEAD_EMU=$emu
-EMUHEAD_FRINGE=$fringe
+EMUHEAD_CHECKS=$G/$(basename "$checks")
+EMUHEAD_EMU=$G/$(basename "$emu")
+EMUHEAD_FRINGE=${fringe:+$G/$(basename "$fringe")}
 EMUHEAD_GROUPS="${EMUHEAD_GROUPS:-camera gpio projector display session}"
 EMUHEAD_GROUP_TIMEOUT=${EMUHEAD_GROUP_TIMEOUT:-150}
 EOF
@@ -64,9 +66,10 @@ set +e
 timeout -k 10 "$timeout_s" qemu-system-x86_64 "${accel_args[@]}" -smp 2 -m 2048 \
 	-nographic -vga none -no-reboot -nic none -monitor none -serial stdio \
 	-kernel "$GUEST_KERNEL" -initrd "$GUEST_INITRD" \
-	-append "console=ttyS0 quiet loglevel=4 panic=-1 emuhead_script=$here/guest.sh emuhead_modules=$GUEST_MODULES" \
+	-append "console=ttyS0 quiet loglevel=4 panic=-1 emuhead_script=$G/guest.sh emuhead_modules=$GUEST_MODULES" \
 	-virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
 	-virtfs local,path="$run",mount_tag=results,security_model=none \
+	-virtfs local,path="$guest",mount_tag=guest,security_model=none,readonly=on \
 	< /dev/null > "$run/console.log" 2>&1
 qrc=$?
 set -e
