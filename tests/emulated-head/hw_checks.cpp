@@ -36,6 +36,7 @@
 #include "devices/enumerate.hpp"
 #include "devices/gpiod_trigger.hpp"
 #include "devices/libcamera_camera.hpp"
+#include "platform/rpi/rpi_board.hpp"
 #include "session/scan_session.hpp"
 #ifdef EMUHEAD_CORE
 #include "core/decoder.hpp"
@@ -1103,18 +1104,46 @@ void session_checks()
 
 	// Sync on the display alone (no trigger line): the session falls back
 	// to flip + latency.
-	EmulatedHead eh5;
-	s = make_head(eh5, false);
-	if (s) {
-		ScanResult r5;
-		ScanStats s5;
-		s = run_scan(eh5.head, opt, DecodeFn(), r5, &s5);
-		expect("no_trigger", s && !s5.by_trigger && s5.on_ns - s5.shown_ns == 16667000 && s5.frame_ns >= s5.on_ns,
-		       s ? fmt("pattern on at flip + %.3f ms, frame %.1f ms after", double(s5.on_ns - s5.shown_ns) / 1e6,
-			       double(s5.frame_ns - s5.on_ns) / 1e6)
-			 : s.message());
-	} else {
-		fail("no_trigger", "head: " + s.message());
+	{
+		EmulatedHead eh5;
+		s = make_head(eh5, false);
+		if (s) {
+			ScanResult r5;
+			ScanStats s5;
+			s = run_scan(eh5.head, opt, DecodeFn(), r5, &s5);
+			expect("no_trigger", s && !s5.by_trigger && s5.on_ns - s5.shown_ns == 16667000 && s5.frame_ns >= s5.on_ns,
+			       s ? fmt("pattern on at flip + %.3f ms, frame %.1f ms after", double(s5.on_ns - s5.shown_ns) / 1e6,
+				       double(s5.frame_ns - s5.on_ns) / 1e6)
+				 : s.message());
+		} else {
+			fail("no_trigger", "head: " + s.message());
+		}
+	}
+
+	// The Raspberry Pi board, from a board file naming the emulated devices:
+	// the same make_head a real head uses, then one scan.
+	const std::string conf = "camera.id = 0\ncamera.width = 640\ncamera.height = 480\ncamera.format = BGR888\n"
+				 "camera.exposure_us = 0\ncamera.gain = 0\n"
+				 "display.connector = Virtual-1\ndisplay.width = 0\ndisplay.height = 0\n"
+				 "projector.enabled = yes\nprojector.frame_period_us = 16667\n"
+				 "gpio.enabled = yes\ngpio.chip = " + env("EMUHEAD_GPIO_LABEL") +
+				 "\ngpio.trigger_line = " + std::to_string(env_int("EMUHEAD_TRIG2_LINE", 1)) +
+				 "\ngpio.strobe_line = " + std::to_string(env_int("EMUHEAD_STROBE_LINE", 2)) +
+				 "\ngpio.edge = rising\nsession.settle_frames = 1\n";
+	rpi::BoardConfig bc;
+	s = rpi::parse_config(conf, "emulated-head.conf", bc);
+	Head board;
+	if (s)
+		s = rpi::make_head(bc, board);
+	if (check("board", s, "platform/rpi make_head from a board file naming the emulated devices")) {
+		ScanResult rb;
+		ScanStats sb;
+		s = run_scan(board, opt, DecodeFn(), rb, &sb);
+		expect("board.scan", s && sb.by_trigger && sb.settled == 1 && sb.frame_ns > sb.on_ns && !rb.frame.empty(),
+		       s ? fmt("by trigger %d, %u frame settled, frame %.1f ms after the edge, %dx%d from %s",
+			       sb.by_trigger, sb.settled, double(sb.frame_ns - sb.on_ns) / 1e6, rb.frame.cols, rb.frame.rows,
+			       rb.source.c_str())
+			 : std::string(error_name(s.code())) + ": " + s.message());
 	}
 }
 
