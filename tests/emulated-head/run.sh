@@ -82,7 +82,7 @@ fi
 if [ ! -s "$summary" ]; then
 	echo "emulated-head: no results from the guest (qemu exit $qrc after ${dt} s); console tail:"
 	tail -40 "$run/console.log" | sed 's/^/  | /'
-	echo "0 passed, 1 failed"
+	echo "emulated-head: 0 passed, 1 failed"
 	exit 1
 fi
 echo "emulated-head: guest run ${dt} s (qemu exit $qrc); results:"
