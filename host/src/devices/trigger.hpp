@@ -12,7 +12,7 @@ enum class Edge { Rising, Falling, Both };
 
 struct TriggerConfig {
 	std::string chip;        // "gpiochip0", a path, or a label
-	int input_line = -1;     // projector TRIG_OUT -> this input; -1 = none
+	int input_line = -1;     // the DLPC350's TRIG_OUT_2 (one edge per input frame) -> this input; -1 = none
 	int strobe_line = -1;    // optional output to the camera's trigger input; -1 = none
 	Edge edge = Edge::Rising;
 	bool active_low = false;
