@@ -66,14 +66,19 @@ check-headers: $(LIB_HDRS)
 		$(CXX) -std=c++17 -pedantic -Wall -Wextra -Werror -Ilibfringe/include -fsyntax-only $(B)/hdr.cpp || exit 1; fi; \
 	done; echo "check-headers: $(words $(LIB_HDRS)) headers compile alone as C99$(if $(CROSS_COMPILE),, and C++17)"
 
-# 3. The example in libfringe/README.md compiles and runs.
-$(B)/readme_example.c: libfringe/README.md
+# 3. The C examples in README.md and libfringe/README.md compile and run.
+README_EXAMPLES := $(B)/readme/top $(B)/readme/lib
+$(B)/readme/top.c: README.md
+$(B)/readme/lib.c: libfringe/README.md
+$(B)/readme/%.c:
 	@mkdir -p $(@D)
 	$(Q)sed -n '/^```c$$/,/^```$$/{/^```/d;p}' $< > $@
-$(B)/readme_example: $(B)/readme_example.c $(LIB_A)
-	$(Q)$(CC) -std=c99 -Wall -Wextra -Werror -Ilibfringe/include -o $@ $< $(LIB_A) $(if $(CROSS_COMPILE),-static)
-check-readme: $(B)/readme_example
-	$(Q)$(EXEC) $(B)/readme_example > $(B)/readme_example.out && echo "check-readme: the README example compiles and runs"
+$(README_EXAMPLES): %: %.c $(LIB_A)
+	$(Q)$(CC) -std=c99 -Wall -Wextra -Werror -Ilibfringe/include -o $@ $< $(LIB_A) -pthread \
+		$(if $(CROSS_COMPILE),-static)
+check-readme: $(README_EXAMPLES)
+	$(Q)for e in $(README_EXAMPLES); do $(EXEC) $$e > $$e.out || { echo "check-readme: $$e.c failed"; exit 1; }; done; \
+		echo "check-readme: the C examples of README.md and libfringe/README.md compile and run"
 
 # --- the test target -------------------------------------------------------
 E2E_SCRIPTS := $(sort $(wildcard tests/e2e/*.sh))
