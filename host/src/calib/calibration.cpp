@@ -126,6 +126,16 @@ Status Calibration::build()
 		}
 	if (height_valid == 0)
 		return bad("the height model is usable at no pixel");
+	// Camera rays, so a point costs two multiply-adds at run time:
+	// X = C + (h - C_z) * (d_x / d_z, d_y / d_z, 1) for the pixel's ray d.
+	ray_xy.assign(camera.valid() ? size_t(width) * height * 2 : 0, std::numeric_limits<float>::quiet_NaN());
+	for (size_t i = 0; i < ray_xy.size() / 2; i++) {
+		Eigen::Vector3d d = camera.ray(double(i % width), double(i / width));
+		if (std::abs(d.z()) > 1e-9 && d.z() * (0.0 - camera.C.z()) > 0) { // the ray reaches the plane
+			ray_xy[2 * i] = static_cast<float>(d.x() / d.z());
+			ray_xy[2 * i + 1] = static_cast<float>(d.y() / d.z());
+		}
+	}
 	return Status::ok();
 }
 
@@ -189,7 +199,8 @@ Status apply(const Calibration &cal, ScanResult &res)
 	res.height_mm.create(h, w, CV_32FC1);
 	res.points.create(h, w, CV_32FC3);
 	const float nanf = std::numeric_limits<float>::quiet_NaN();
-	const bool cam = cal.camera.valid();
+	const bool cam = cal.ray_xy.size() == size_t(w) * h * 2;
+	const double cx = cal.camera.C.x(), cy = cal.camera.C.y(), cz = cal.camera.C.z();
 	for (int v = 0; v < h; v++) {
 		float *hp = res.height_mm.ptr<float>(v);
 		cv::Vec3f *pp = res.points.ptr<cv::Vec3f>(v);
@@ -202,9 +213,10 @@ Status apply(const Calibration &cal, ScanResult &res)
 			}
 			double hmm = um / 1000.0;
 			hp[u] = static_cast<float>(hmm);
-			Eigen::Vector3d X;
-			if (cam && cal.camera.point_at_height(u, v, hmm, X))
-				pp[u] = cv::Vec3f(static_cast<float>(X.x()), static_cast<float>(X.y()), static_cast<float>(X.z()));
+			const float *r = cam ? &cal.ray_xy[(size_t(v) * w + u) * 2] : nullptr;
+			if (r && std::isfinite(r[0]))
+				pp[u] = cv::Vec3f(static_cast<float>(cx + (hmm - cz) * r[0]),
+						  static_cast<float>(cy + (hmm - cz) * r[1]), static_cast<float>(hmm));
 			else
 				pp[u] = cv::Vec3f(nanf, nanf, nanf);
 		}

@@ -70,6 +70,7 @@ struct Calibration {
 	// Derived at build()/load(), not stored: the libfringe per-pixel height map.
 	std::vector<fringe_height_px> height_px;
 	long height_valid = 0;
+	std::vector<float> ray_xy; // per pixel (d_x / d_z, d_y / d_z) of the camera ray; empty without a camera model
 
 	// Reference phase of the pixel in fringes (NaN where unknown).
 	cv::Mat reference_fringes() const;
