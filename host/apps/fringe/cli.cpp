@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <type_traits>
 #include <unistd.h>
 
 namespace fringe::cli {
@@ -20,52 +21,51 @@ std::string Args::str(const std::string &key, const std::string &def) const
 	return it == opts_.end() ? def : it->second;
 }
 
-Status Args::num(const std::string &key, double def, double lo, double hi, double &out) const
+// Parses option key with strto*: a malformed value or one outside [lo, hi]
+// is a Usage error naming the option.
+template <typename T, typename Parse>
+static Status parse_number(const std::map<std::string, std::string> &opts, const std::string &key, T def, T lo, T hi,
+			   const char *what, Parse parse, T &out)
 {
-	auto it = opts_.find(key);
-	if (it == opts_.end()) {
+	auto it = opts.find(key);
+	if (it == opts.end()) {
 		out = def;
 		return Status::ok();
 	}
-	const char *s = it->second.c_str();
 	char *end = nullptr;
 	errno = 0;
-	double v = std::strtod(s, &end);
-	if (it->second.empty() || *end != '\0' || errno != 0 || !std::isfinite(v))
-		return {Error::Usage, "--" + key + ": '" + it->second + "' is not a number"};
+	T v = parse(it->second.c_str(), &end);
+	bool finite = !std::is_floating_point<T>::value || std::isfinite(double(v));
+	if (it->second.empty() || *end != '\0' || errno != 0 || !finite)
+		return {Error::Usage, "--" + key + ": '" + it->second + "' is not " + what};
 	if (v < lo || v > hi)
-		return {Error::Usage, "--" + key + ": " + it->second + " is out of range [" + std::to_string(lo) +
-					      ", " + std::to_string(hi) + "]"};
+		return {Error::Usage, "--" + key + ": " + it->second + " is out of range [" + std::to_string(lo) + ", " +
+					      std::to_string(hi) + "]"};
 	out = v;
 	return Status::ok();
+}
+
+Status Args::num(const std::string &key, double def, double lo, double hi, double &out) const
+{
+	return parse_number<double>(opts_, key, def, lo, hi, "a number",
+				    [](const char *s, char **e) { return std::strtod(s, e); }, out);
 }
 
 Status Args::integer(const std::string &key, long def, long lo, long hi, long &out) const
 {
-	auto it = opts_.find(key);
-	if (it == opts_.end()) {
-		out = def;
-		return Status::ok();
-	}
-	const char *s = it->second.c_str();
-	char *end = nullptr;
-	errno = 0;
-	long v = std::strtol(s, &end, 10);
-	if (it->second.empty() || *end != '\0' || errno != 0)
-		return {Error::Usage, "--" + key + ": '" + it->second + "' is not an integer"};
-	if (v < lo || v > hi)
-		return {Error::Usage, "--" + key + ": " + it->second + " is out of range [" + std::to_string(lo) +
-					      ", " + std::to_string(hi) + "]"};
-	out = v;
-	return Status::ok();
+	return parse_number<long>(opts_, key, def, lo, hi, "an integer",
+				  [](const char *s, char **e) { return std::strtol(s, e, 10); }, out);
 }
 
-Status Args::only(const std::vector<std::string> &known) const
+Status Args::only(const std::vector<std::string> &known, const std::vector<const std::vector<std::string> *> &also) const
 {
 	for (const auto &kv : opts_) {
 		bool ok = false;
 		for (const auto &k : known)
 			ok = ok || k == kv.first;
+		for (const auto *list : also)
+			for (const auto &k : *list)
+				ok = ok || k == kv.first;
 		if (!ok)
 			return {Error::Usage, "unknown option --" + kv.first + " (see fringe " + command + " --help)"};
 	}

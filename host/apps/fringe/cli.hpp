@@ -25,8 +25,10 @@ public:
 	// Numeric options; a malformed or out-of-range value is a Usage error.
 	Status num(const std::string &key, double def, double lo, double hi, double &out) const;
 	Status integer(const std::string &key, long def, long lo, long hi, long &out) const;
-	// Fails with a Usage error naming any option not in `known`.
-	Status only(const std::vector<std::string> &known) const;
+	// Fails with a Usage error naming any option not in `known` or in one of
+	// the shared lists `also` (e.g. board_option_keys(), output_option_keys()).
+	Status only(const std::vector<std::string> &known,
+		    const std::vector<const std::vector<std::string> *> &also = {}) const;
 
 	std::map<std::string, std::string> opts_;
 	std::vector<std::string> flags_; // options given without a value

@@ -70,10 +70,7 @@ std::string stem(const std::string &path)
 
 Status run(const Args &a)
 {
-	std::vector<std::string> known = {"calib", "out", "stages", "keep-going", "threads"};
-	for (const auto &k : output_option_keys())
-		known.push_back(k);
-	Status s = a.only(known);
+	Status s = a.only({"calib", "out", "stages", "keep-going", "threads"}, {&output_option_keys()});
 	if (!s)
 		return s;
 	if (!a.has("out"))

@@ -31,12 +31,7 @@ std::string usage()
 
 Status run(const Args &a)
 {
-	std::vector<std::string> known = {"calib", "out", "eval", "stages", "threads"};
-	for (const auto &k : board_option_keys())
-		known.push_back(k);
-	for (const auto &k : output_option_keys())
-		known.push_back(k);
-	Status s = a.only(known);
+	Status s = a.only({"calib", "out", "eval", "stages", "threads"}, {&board_option_keys(), &output_option_keys()});
 	if (!s)
 		return s;
 	if (!a.has("out"))
@@ -47,17 +42,12 @@ Status run(const Args &a)
 	bool stages = a.has("stages") || oo.report;
 
 	Board board;
-	if (!(s = open_board(a, board)))
+	Calibrated c;
+	ScanOptions so;
+	if (!(s = open_calibrated_head(a, board, c, so)))
 		return s;
 	if (a.has("eval") && !board.truth)
 		return {Error::Usage, "--eval needs the simulated head (the real one has no ground truth)"};
-	Calibrated c;
-	if (!(s = load_calibrated(a, board.head.camera_model.width, board.head.camera_model.height, c)))
-		return s;
-
-	ScanOptions so;
-	if (!(s = calib::render_pattern(c.cal->pattern, c.cal->profile, so.pattern)))
-		return s;
 	ScanResult r;
 	ScanStats st;
 	info(a, "scan: " + board.name + " head (" + board.source + ")");

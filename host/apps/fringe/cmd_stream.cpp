@@ -47,12 +47,7 @@ int64_t now_ns()
 
 Status run(const Args &a)
 {
-	std::vector<std::string> known = {"calib", "frames", "out", "every", "latest", "threads"};
-	for (const auto &k : board_option_keys())
-		known.push_back(k);
-	for (const auto &k : output_option_keys())
-		known.push_back(k);
-	Status s = a.only(known);
+	Status s = a.only({"calib", "frames", "out", "every", "latest", "threads"}, {&board_option_keys(), &output_option_keys()});
 	if (!s)
 		return s;
 	long frames, every;
@@ -67,13 +62,9 @@ Status run(const Args &a)
 		return {Error::Usage, "--latest needs --out DIR"};
 
 	Board board;
-	if (!(s = open_board(a, board)))
-		return s;
 	Calibrated c;
-	if (!(s = load_calibrated(a, board.head.camera_model.width, board.head.camera_model.height, c)))
-		return s;
 	ScanOptions so;
-	if (!(s = calib::render_pattern(c.cal->pattern, c.cal->profile, so.pattern)))
+	if (!(s = open_calibrated_head(a, board, c, so)))
 		return s;
 	so.count = unsigned(frames);
 	g_stop = false;

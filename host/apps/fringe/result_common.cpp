@@ -18,6 +18,14 @@ Status load_calibrated(const Args &a, uint32_t width, uint32_t height, Calibrate
 	return calib::make_decoder(*out.cal, out.decoder, unsigned(threads));
 }
 
+Status open_calibrated_head(const Args &a, Board &board, Calibrated &c, ScanOptions &so)
+{
+	Status s = open_board(a, board);
+	if (!s || !(s = load_calibrated(a, board.head.camera_model.width, board.head.camera_model.height, c)))
+		return s;
+	return calib::render_pattern(c.cal->pattern, c.cal->profile, so.pattern);
+}
+
 Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &opt, const std::string &dir,
 		     std::vector<std::string> *written, OutputSummary *summary)
 {

@@ -7,12 +7,14 @@
 #include <string>
 #include <vector>
 
+#include "boards.hpp"
 #include "calib/calibration.hpp"
 #include "cli.hpp"
 #include "core/decoder.hpp"
 #include "core/json.hpp"
 #include "core/metrics.hpp"
 #include "io/outputs.hpp"
+#include "session/scan_session.hpp"
 
 namespace fringe::cli {
 
@@ -23,6 +25,10 @@ struct Calibrated {
 	Decoder decoder;
 };
 Status load_calibrated(const Args &a, uint32_t width, uint32_t height, Calibrated &out);
+
+// For scan and stream: the head (--board ...), its calibration checked
+// against the head's camera, and the (compensated) pattern to show in so.
+Status open_calibrated_head(const Args &a, Board &board, Calibrated &c, ScanOptions &so);
 
 // Heights and points from the decode (calib::apply), then the output files
 // into dir (unless dir is empty). A frame in which nothing decodes is
