@@ -1,0 +1,6 @@
+%YAML:1.0
+---
+# ../coloured.yaml seen by the half-resolution camera (half_camera.yaml); for the
+# end-to-end tests (tests/e2e/accuracy.sh), which calibrate with --camera-scale 0.5.
+include: [../coloured.yaml, half_camera.yaml]
+name: coloured
