@@ -112,8 +112,8 @@ Status run(const Args &a)
 					    ": " + std::to_string(sum.vertices) + " points -> " + dir);
 		} else {
 			j.str("error", s.message()).integer("exit_code", s.exit_code());
-			if (!a.quiet)
-				std::fprintf(stderr, "%sdecode: %s\n", frames.size() > 1 ? "\n" : "", s.message().c_str());
+			if (!a.quiet && frames.size() > 1) // a single frame's error is main's to print
+				std::fprintf(stderr, "\ndecode: %s\n", s.message().c_str());
 			last = s;
 		}
 		j.end_object();

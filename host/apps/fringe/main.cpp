@@ -36,14 +36,14 @@ int main(int argc, char **argv)
 		std::cerr << "fringe: " << s.message() << "\n";
 		return s.exit_code();
 	}
-	if (args.command.empty() || args.command == "help") {
-		usage();
-		return args.command.empty() && !args.help ? int(Error::Usage) : 0;
-	}
-	if (args.command == "version") {
+	if (args.command == "version" || (args.command.empty() && args.has("version"))) {
 		std::cout << FRINGE_VERSION_MAJOR << "." << FRINGE_VERSION_MINOR << "." << FRINGE_VERSION_PATCH << " ("
 			  << fringe_simd_arch() << ")\n";
 		return 0;
+	}
+	if (args.command.empty() || args.command == "help") {
+		usage();
+		return args.command.empty() && !args.help ? int(Error::Usage) : 0;
 	}
 	for (const auto &c : cli::registry()) {
 		if (args.command != c.name)
