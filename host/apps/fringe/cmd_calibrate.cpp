@@ -364,7 +364,10 @@ Status run(const Args &a)
 			r += (i ? ", " : "") + fmt(f.per_pixel.plane_rms_mm[i], 4);
 		info(a, "per-pixel: residual per plane " + r + " mm RMS (all " + fmt(f.per_pixel.rms_mm, 4) + " mm, " +
 				std::to_string(f.per_pixel.pixels) + " pixels, " + std::to_string(f.per_pixel.rejected) +
-				" samples rejected)");
+				" samples rejected)" +
+				(f.filled_from_geometric ? "; " + std::to_string(f.filled_from_geometric) +
+								   " pixels not seen on every plane use the geometric model"
+							 : std::string()));
 	} else {
 		info(a, "per-pixel: not fitted (" + f.per_pixel_error + ")");
 	}
@@ -378,9 +381,12 @@ Status run(const Args &a)
 		verified = true;
 		info(a, "verify " + a.str("verify") + ": mean " + fmt(v.mean, 4) + " mm, mean abs " + fmt(v.mae, 4) +
 				" mm, RMS " + fmt(v.rms, 4) + " mm over " + std::to_string(v.pixels) +
-				" pixels; top face (" + std::to_string(v.top_pixels) + " px, " + std::to_string(v.top_gross) +
-				" off by > 1 mm) mean " + fmt(v.top_mean, 4) + " mm, RMS " + fmt(v.top_rms, 4) +
-				" mm; lateral RMS " + fmt(v.lateral_rms, 4) + " mm");
+				" pixels; " +
+				(v.top_pixels > v.top_gross
+					 ? "top face (" + std::to_string(v.top_pixels) + " px, " + std::to_string(v.top_gross) +
+						   " off by > 1 mm) mean " + fmt(v.top_mean, 4) + " mm, RMS " + fmt(v.top_rms, 4) + " mm"
+					 : "top face: NO valid pixel (" + std::to_string(v.top_gross) + " off by > 1 mm)") +
+				"; lateral RMS " + fmt(v.lateral_rms, 4) + " mm");
 	}
 	if (a.json) {
 		Json j;

@@ -317,9 +317,20 @@ Status fit_models(Calibration &cal, const std::vector<HeightTarget> &targets, Mo
 	cal.geometric = rep.geometric_ok ? rep.geometric : GeometricModel();
 	cal.a.create(a.size(), CV_32FC1);
 	cal.b.create(b.size(), CV_32FC1);
+	// The per-pixel fit needs every plane at a pixel; where some plane was
+	// not seen (the view's edges, beyond the highest plate) the geometric
+	// model, fitted on the same captures, stands in.
+	const bool fill = want == ModelType::PerPixel && rep.geometric_ok;
+	rep.filled_from_geometric = 0;
 	for (int v = 0; v < a.rows; v++)
 		for (int u = 0; u < a.cols; u++) {
 			double x = a.at<double>(v, u), y = b.at<double>(v, u);
+			if (fill && !(std::isfinite(x) && std::isfinite(y)) && std::isfinite(ga.at<double>(v, u)) &&
+			    std::isfinite(gb.at<double>(v, u))) {
+				x = ga.at<double>(v, u);
+				y = gb.at<double>(v, u);
+				rep.filled_from_geometric++;
+			}
 			bool ok = std::isfinite(x) && std::isfinite(y);
 			cal.a.at<float>(v, u) = ok ? static_cast<float>(x) : 0.0f;
 			cal.b.at<float>(v, u) = ok ? static_cast<float>(y) : 0.0f;

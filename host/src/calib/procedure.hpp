@@ -91,6 +91,7 @@ struct FitReport {
 	PerPixelReport per_pixel;     // when fitted
 	bool per_pixel_ok = false;
 	std::string per_pixel_error;
+	long filled_from_geometric = 0; // per-pixel model: pixels without every plane, given the geometric a, b
 };
 
 // Fits the models from the targets' phase maps and stores `want` (None =
