@@ -74,7 +74,7 @@ $(B)/readme/%.c:
 	@mkdir -p $(@D)
 	$(Q)sed -n '/^```c$$/,/^```$$/{/^```/d;p}' $< > $@
 $(README_EXAMPLES): %: %.c $(LIB_A)
-	$(Q)$(CC) -std=c99 -Wall -Wextra -Werror -Ilibfringe/include -o $@ $< $(LIB_A) -pthread \
+	$(Q)$(CC) -std=c99 -Wall -Wextra -Werror -Ilibfringe/include $(SAN_FLAGS) -o $@ $< $(LIB_A) -pthread \
 		$(if $(CROSS_COMPILE),-static)
 check-readme: $(README_EXAMPLES)
 	$(Q)for e in $(README_EXAMPLES); do $(EXEC) $$e > $$e.out || { echo "check-readme: $$e.c failed"; exit 1; }; done; \
@@ -92,7 +92,7 @@ test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-rea
 	$(Q)fail=0; for t in $(TEST_C_BINS) $(TEST_CXX_BINS); do \
 		echo "== $$t"; (cd tests && $(EXEC) ../$$t) || { echo "FAILED: $$t"; fail=1; }; done; \
 	$(if $(CROSS_COMPILE),,for s in $(E2E_SCRIPTS); do echo "== $$s"; \
-		FRINGE=$(abspath $(FRINGE_BIN)) BUILD=$(abspath $(B)) bash $$s || { echo "FAILED: $$s"; fail=1; }; done;) \
+		FRINGE=$(abspath $(FRINGE_BIN)) BUILD=$(abspath $(B)) SAN_FLAGS="$(SAN_FLAGS)" SANITIZE="$(SANITIZE)" bash $$s || { echo "FAILED: $$s"; fail=1; }; done;) \
 	[ $$fail = 0 ] && echo "test: all passed ($(ARCH))"
 
 .PHONY: test-run check-nomalloc check-headers check-readme
