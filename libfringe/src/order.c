@@ -6,27 +6,54 @@
  * unknown) and a "good" mark (plausible width and modulation). Output: for
  * each fringe its order K and whether K is proven.
  *
+ * A line is a sequence of segments (plane, object, plane, shadow, ...): on
+ * each segment the surface is continuous, so consecutive fringes have
+ * consecutive orders and the offset D = K - f (f the fringe's index on the
+ * line) is constant; between segments D changes. Every segment is decoded
+ * from its own windows; the segments need not be consistent with each other.
+ *
  * 1. Candidates. Every window of n consecutive good fringes with known codes
  *    is looked up in the window -> position table; a hit at fringe f gives
- *    the offset D = position - f (K = f + D along a continuous surface).
- *    The distinct offsets (the FRINGE__ORDER_STATES most frequent) are the
- *    states of the chain.
+ *    the offset D = position - f. The distinct offsets (the
+ *    FRINGE__ORDER_STATES most frequent) are the states of the chain.
  * 2. Chain. Dynamic programming over fringes chooses one offset per fringe,
- *    never decreasing along the line (orders increase; a shadow or a step
- *    drops fringes and so raises D, nothing reorders them), maximising
+ *    maximising
  *        sum(+2 if code == seq[K], -2 if a good fringe's code differs or K is
- *        outside the sequence, 0 for unknown or bad fringes)
- *        - 3 per change of D between two good fringes, - 1 elsewhere.
- *    One misread fringe costs 2 and cannot move its neighbours.
+ *        outside the sequence, 0 for unknown or bad fringes) - change costs.
+ *    A change of D from fringe f - 1 to f costs
+ *      - upwards (a depth edge or a shadow: orders jump forward): 3 between
+ *        two good fringes, 1 when either is bad;
+ *      - downwards: 1 when f or f - 1 is bad (a bad fringe may be no fringe
+ *        at all: a cut fringe or noise in a shadow, which shifts the
+ *        fringe index but not the order), else 6 (two good fringes with
+ *        orders out of sequence: only a spurious good fringe, or a surface
+ *        seen in reverse order, explains it; a segment of n matching
+ *        fringes, +2n, still pays for it).
+ *    One misread fringe costs 2 and cannot move its neighbours; a chance
+ *    window across a segment boundary costs two changes and gains nothing
+ *    over the true segments.
  * 3. Proof. A fringe is proven when its code equals seq[K] and it lies in a
  *    streak of at least n consecutive such fringes with the same D: that
  *    streak is a window of the sequence, which occurs once, so K cannot be
- *    anything else. Everything else is left unknown, never guessed.
- * 4. Edge guard. At every change of D (an order jump: a depth edge or a
- *    shadow) the guard fringes on each side are dropped: a fringe cut by a
- *    step can merge with a same-coloured one beyond it and look proven.
+ *    anything else. A good fringe with an unknown code between two proven
+ *    fringes of the same D, with only good fringes between them, is proven
+ *    too: those fringes span exactly as many orders as fringes, one each.
+ *    Everything else is left unknown, never guessed.
+ * 4. Edge guard. Where D changes between two good fringes (a depth edge
+ *    inside the fringe train) the guard fringes on each side are dropped: a
+ *    fringe cut by a step can merge with a same-coloured one beyond it and
+ *    look proven. Where bad fringes separate the segments (a shadow, a cut
+ *    fringe that failed the width test) they already absorb the cut, and the
+ *    guard is applied only to proven fringes that touch the bad ones and
+ *    are narrower or wider than their other neighbour by 30 %.
  */
 #include "internal.h"
+
+#define SCORE_MATCH 2
+#define SCORE_MISMATCH (-2)
+#define COST_UP_GOOD 3
+#define COST_SOFT 1
+#define COST_DOWN_GOOD 6
 
 static void sort_i32(int32_t *a, uint32_t n)
 {
@@ -41,31 +68,39 @@ static void sort_i32(int32_t *a, uint32_t n)
 	}
 }
 
-void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window_pos, struct fringe__fringe *fr,
-			uint32_t nf, uint32_t guard, int32_t *cand, uint8_t *bp)
+static bool informative(const struct fringe__fringe *f, uint32_t k)
 {
-	int32_t states[FRINGE__ORDER_STATES], score[FRINGE__ORDER_STATES], prev[FRINGE__ORDER_STATES];
-	uint32_t counts[FRINGE__ORDER_STATES];
-	uint32_t n = pat->n, k = pat->k, f, i, s, ns = 0, nc = 0, w, best_s, streak;
-	int32_t pm, pm_s;
+	return f->good && f->code < k;
+}
 
-	for (f = 0; f < nf; f++) {
-		fr[f].order = -1;
-		fr[f].proven = 0;
-		fr[f].edge = 0;
-	}
-	/* 1. candidates */
+static bool matches(const struct fringe_pattern *pat, const struct fringe__fringe *f, int32_t K)
+{
+	return f->good && f->code < pat->k && K >= 0 && K < (int32_t)pat->count && f->code == pat->seq[K];
+}
+
+/* Distinct candidate offsets, the FRINGE__ORDER_STATES best supported,
+ * sorted ascending. Returns their count. */
+static uint32_t candidates(const struct fringe_pattern *pat, const uint16_t *window_pos,
+			   const struct fringe__fringe *fr, uint32_t nf, int32_t *cand, int32_t *states)
+{
+	uint32_t counts[FRINGE__ORDER_STATES];
+	uint32_t n = pat->n, k = pat->k, f, i, s, ns = 0, nc = 0, w;
+
 	for (f = 0; f + n <= nf; f++) {
 		for (w = 0, i = 0; i < n; i++) {
-			if (!fr[f + i].good || fr[f + i].code >= k)
+			if (!informative(&fr[f + i], k))
 				break;
 			w = w * k + fr[f + i].code;
 		}
-		if (i == n && window_pos[w] != 0xFFFF)
+		if (i < n) {
+			f += i; /* no window can start before the uninformative fringe f + i */
+			continue;
+		}
+		if (window_pos[w] != 0xFFFF)
 			cand[nc++] = (int32_t)window_pos[w] - (int32_t)f;
 	}
 	if (nc == 0)
-		return;
+		return 0;
 	sort_i32(cand, nc);
 	for (i = 0; i < nc;) {
 		uint32_t j = i, c;
@@ -90,40 +125,93 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 		}
 		i = j;
 	}
-	sort_i32(states, ns); /* counts no longer needed */
+	sort_i32(states, ns);
+	return ns;
+}
+
+/* Width change of more than 30 % between fringes a and b (both complete). */
+static bool width_jump(const struct fringe__fringe *a, const struct fringe__fringe *b)
+{
+	uint32_t wa = a->j1 - a->j0, wb = b->j1 - b->j0;
+
+	return 10u * wa > 13u * wb || 10u * wb > 13u * wa;
+}
+
+void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window_pos, struct fringe__fringe *fr,
+			uint32_t nf, uint32_t guard, int32_t *cand, uint8_t *bp)
+{
+	int32_t states[FRINGE__ORDER_STATES], score[FRINGE__ORDER_STATES], prev[FRINGE__ORDER_STATES];
+	uint32_t n = pat->n, k = pat->k, f, i, s, ns, best_s, streak, run_bad;
+
+	for (f = 0; f < nf; f++) {
+		fr[f].order = -1;
+		fr[f].proven = 0;
+		fr[f].edge = 0;
+	}
+	/* 1. candidates */
+	ns = candidates(pat, window_pos, fr, nf, cand, states);
+	if (ns == 0)
+		return;
 
 	/* 2. chain */
+	run_bad = 0;
 	for (f = 0; f < nf; f++) {
-		if (f > 0)
-			memcpy(prev, score, ns * sizeof(score[0]));
-		pm = INT32_MIN;
-		pm_s = -1;
-		for (s = 0; s < ns; s++) {
-			int32_t K = (int32_t)f + states[s], local, jump, stay, via;
+		bool soft = f > 0 && (!fr[f].good || !fr[f - 1].good);
+		int32_t up = soft ? COST_SOFT : COST_UP_GOOD;
+		int32_t lo_best = INT32_MIN, lo_s = -1, drop;
+		int32_t hi_best_of[FRINGE__ORDER_STATES], hi_s_of[FRINGE__ORDER_STATES];
 
-			if (!fr[f].good || fr[f].code >= k)
+		/* a good fringe after run_bad bad ones: D may fall by up to run_bad */
+		drop = fr[f].good ? (int32_t)run_bad : 0;
+		run_bad = fr[f].good ? 0 : run_bad + 1;
+		if (f > 0) {
+			int32_t hi_best = INT32_MIN, hi_s = -1;
+
+			memcpy(prev, score, ns * sizeof(score[0]));
+			/* best predecessor above each state (suffix maximum) */
+			for (s = ns; s-- > 0;) {
+				hi_best_of[s] = hi_best;
+				hi_s_of[s] = hi_s;
+				if (prev[s] > hi_best) {
+					hi_best = prev[s];
+					hi_s = (int32_t)s;
+				}
+			}
+		}
+		for (s = 0; s < ns; s++) {
+			int32_t K = (int32_t)f + states[s], local, best, bs;
+			uint32_t t;
+
+			if (!informative(&fr[f], k))
 				local = 0;
-			else if (K < 0 || K >= (int32_t)pat->count)
-				local = -2;
 			else
-				local = fr[f].code == pat->seq[K] ? 2 : -2;
+				local = matches(pat, &fr[f], K) ? SCORE_MATCH : SCORE_MISMATCH;
 			if (f == 0) {
 				score[s] = local;
 				continue;
 			}
-			stay = prev[s];
-			jump = fr[f].good && fr[f - 1].good ? 3 : 1;
-			via = pm_s >= 0 ? pm - jump : INT32_MIN;
-			if (via > stay) {
-				score[s] = via + local;
-				bp[f * FRINGE__ORDER_STATES + s] = (uint8_t)pm_s;
-			} else {
-				score[s] = stay + local;
-				bp[f * FRINGE__ORDER_STATES + s] = (uint8_t)s;
+			best = prev[s];
+			bs = (int32_t)s;
+			if (lo_s >= 0 && lo_best - up > best) {
+				best = lo_best - up;
+				bs = lo_s;
 			}
-			if (prev[s] > pm) {
-				pm = prev[s];
-				pm_s = (int32_t)s;
+			/* downwards: cheap within the allowed drop, else expensive */
+			if (hi_s_of[s] >= 0 && hi_best_of[s] - COST_DOWN_GOOD > best) {
+				best = hi_best_of[s] - COST_DOWN_GOOD;
+				bs = hi_s_of[s];
+			}
+			for (t = s + 1; t < ns && states[t] - states[s] <= drop; t++) {
+				if (prev[t] - COST_SOFT > best) {
+					best = prev[t] - COST_SOFT;
+					bs = (int32_t)t;
+				}
+			}
+			score[s] = best + local;
+			bp[f * FRINGE__ORDER_STATES + s] = (uint8_t)bs;
+			if (prev[s] > lo_best) {
+				lo_best = prev[s];
+				lo_s = (int32_t)s;
 			}
 		}
 	}
@@ -141,19 +229,13 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 	/* 3. proof: streaks of >= n matching fringes within one state */
 	streak = 0;
 	for (f = 0; f <= nf; f++) {
-		bool match = false;
+		bool match = f < nf && matches(pat, &fr[f], fr[f].order);
 
-		if (f > 0 && f < nf && fr[f].state != fr[f - 1].state) {
+		if (match && streak > 0 && fr[f].state != fr[f - 1].state) {
 			if (streak >= n)
 				for (i = f - streak; i < f; i++)
 					fr[i].proven = 1;
 			streak = 0;
-		}
-		if (f < nf) {
-			int32_t K = fr[f].order;
-
-			match = fr[f].good && fr[f].code < k && K >= 0 && K < (int32_t)pat->count &&
-				fr[f].code == pat->seq[K];
 		}
 		if (match) {
 			streak++;
@@ -164,16 +246,53 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 				fr[i].proven = 1;
 		streak = 0;
 	}
+	/* ... and good unknown-code fringes bracketed by proven ones of the same state */
+	for (f = 1; f + 1 < nf; f++) {
+		uint32_t a, b;
+
+		if (fr[f].proven || !fr[f].good || fr[f].code < k || !fr[f - 1].proven)
+			continue;
+		for (b = f + 1; b < nf && !fr[b].proven && fr[b].good && fr[b].code >= k; b++)
+			;
+		if (b >= nf || !fr[b].proven || fr[b].state != fr[f - 1].state)
+			continue;
+		for (a = f; a < b; a++)
+			if (fr[a].state == fr[f - 1].state)
+				fr[a].proven = 1;
+		f = b;
+	}
 
 	/* 4. edge guard */
-	for (f = 1; f < nf && guard; f++) {
-		if (fr[f].state == fr[f - 1].state)
+	if (guard == 0)
+		return;
+	for (f = 1; f < nf; f++) {
+		uint32_t a, b;
+		int32_t da, db;
+
+		if (fr[f].state == fr[f - 1].state || !fr[f].good || !fr[f - 1].good)
 			continue;
-		for (i = 0; i < guard; i++) {
-			if (f >= i + 1)
-				fr[f - 1 - i].edge = 1;
-			if (f + i < nf)
-				fr[f + i].edge = 1;
-		}
+		/* The change could as well sit anywhere among the fringes that match
+		 * both offsets: widen the cut to them, then drop guard more. */
+		da = states[fr[f - 1].state];
+		db = states[fr[f].state];
+		for (a = f; a > 0 && fr[a - 1].good && matches(pat, &fr[a - 1], (int32_t)(a - 1) + db); a--)
+			;
+		for (b = f; b < nf && fr[b].good && matches(pat, &fr[b], (int32_t)b + da); b++)
+			;
+		a = a > guard ? a - guard : 0;
+		b = FRINGE__MIN(b + guard, nf);
+		for (i = a; i < b; i++)
+			fr[i].edge = 1;
+	}
+	/* proven fringes touching a bad one, with a width out of line */
+	for (f = 0; f < nf; f++) {
+		if (!fr[f].proven || fr[f].partial)
+			continue;
+		if (f > 0 && !fr[f - 1].good && f + 1 < nf && fr[f + 1].good && !fr[f + 1].partial &&
+		    width_jump(&fr[f], &fr[f + 1]))
+			fr[f].edge = 1;
+		if (f + 1 < nf && !fr[f + 1].good && f > 0 && fr[f - 1].good && !fr[f - 1].partial &&
+		    width_jump(&fr[f], &fr[f - 1]))
+			fr[f].edge = 1;
 	}
 }
