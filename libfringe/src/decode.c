@@ -96,7 +96,7 @@ static void layout_of(uint32_t len, uint32_t taps, struct layout *l)
 {
 	size_t o = 0;
 
-	l->fr_max = len / 2u + 2u;
+	l->fr_max = len / 2u + 4u; /* one per minimum, the end partials and fragments */
 	l->v_pad = o;
 	o = ALIGN8(o + len + taps);
 	l->code = o;
@@ -136,6 +136,31 @@ FRINGE_API size_t fringe_decode_workspace_size(const struct fringe_decoder *dec)
 		return 0;
 	layout_of(dec->line_len, dec->taps, &l);
 	return l.total;
+}
+
+/* Pads the line v = v_pad + r (len samples) with r samples on each side by
+ * odd reflection about the end sample, v[-t] = 2 v[0] - v[t] (clamped to
+ * 0..255): it continues the slope, so the low-pass filter does not bend the
+ * intensity at the ends (replicating the end sample flattens it and moves
+ * the phase of the last pixels by up to a tenth of a fringe). Lines of up to
+ * r samples are padded by replication. */
+static void pad_ends(uint8_t *v_pad, uint32_t len, uint32_t r)
+{
+	uint8_t *v = v_pad + r;
+	uint32_t t;
+	int32_t x;
+
+	for (t = 1; t <= r; t++) {
+		if (len > r) {
+			x = 2 * (int32_t)v[0] - (int32_t)v[t];
+			v[-(int32_t)t] = (uint8_t)(x < 0 ? 0 : x > 255 ? 255 : x);
+			x = 2 * (int32_t)v[len - 1] - (int32_t)v[len - 1 - t];
+			v[len - 1 + t] = (uint8_t)(x < 0 ? 0 : x > 255 ? 255 : x);
+		} else {
+			v[-(int32_t)t] = v[0];
+			v[len - 1 + t] = v[len - 1];
+		}
+	}
 }
 
 /* Reads line `line` of img into v_pad (with edge padding of r samples on
@@ -182,28 +207,80 @@ static void gather(const struct fringe_decoder *dec, const struct fringe__classi
 			code[j] = fringe__classify(cls, h, s, vv);
 		}
 	}
-	for (j = 0; j < r; j++) {
-		v_pad[j] = v[0];
-		v[len + j] = v[len - 1];
+	pad_ends(v_pad, len, r);
+}
+
+/* Colour vote of pixels [j0, j1) over the central ones (N > 1/2): the
+ * majority code when it has at least 2 votes and more than twice the
+ * runner-up, else unknown. *ncen: the number of central pixels. */
+static uint8_t vote(const uint8_t *code, const uint8_t *pflag, const uint16_t *norm, uint32_t j0, uint32_t j1,
+		    uint32_t kk, uint32_t *ncen)
+{
+	uint32_t counts[FRINGE_MAX_K], best = 0, second = 0, bi = 0, i, j, nc = 0;
+
+	for (i = 0; i < kk; i++)
+		counts[i] = 0;
+	for (j = j0; j < j1; j++) {
+		if (norm[j] <= 16384)
+			continue;
+		nc++;
+		if (code[j] < kk && !pflag[j])
+			counts[code[j]]++;
 	}
+	for (i = 0; i < kk; i++) {
+		if (counts[i] > best) {
+			second = best;
+			best = counts[i];
+			bi = i;
+		} else if (counts[i] > second) {
+			second = counts[i];
+		}
+	}
+	*ncen = nc;
+	return best >= 2 && best > 2u * second ? (uint8_t)bi : FRINGE_CODE_UNKNOWN;
+}
+
+/* A fringe that is only the pixels [j0, j1) between a line's end and its
+ * first or last extremum (no extremum of its own: never good). */
+static void fragment(struct fringe__fringe *f, uint32_t j0, uint32_t j1, const uint8_t *code, const uint8_t *pflag,
+		     const uint16_t *norm, uint32_t kk)
+{
+	uint32_t ncen;
+
+	memset(f, 0, sizeof(*f));
+	f->j0 = j0;
+	f->j1 = j1;
+	f->jm = j0;
+	f->order = -1;
+	f->partial = 2;
+	f->code = vote(code, pflag, norm, j0, j1, kk, &ncen);
 }
 
 /* Splits the line into fringes (trough to trough, plus partial ones at the
- * ends), checks their width and modulation, and votes their colour. */
+ * ends), checks their width and modulation, and votes their colour. The
+ * pixels [jf, je) are demodulated; those beyond the end extrema join the end
+ * fringe they belong to, or make a fragment (partial = 2) of the fringe
+ * beyond. */
 static uint32_t make_fringes(const struct fringe_decoder *dec, const int32_t *pos, const uint16_t *val,
 			     const uint8_t *is_max, uint32_t ne, const uint8_t *code, const uint8_t *pflag,
-			     const uint16_t *norm, struct fringe__fringe *fr)
+			     const uint16_t *norm, uint32_t jf, uint32_t je, struct fringe__fringe *fr)
 {
 	const struct fringe_decode_config *c = &dec->cfg;
-	uint32_t len = dec->line_len, nf = 0, m, j, kk = c->classify.k, i;
+	uint32_t len = dec->line_len, nf = 0, m, kk = c->classify.k, j1;
 	/* widths in px * 256 against the period P (16.16 >> 8): half in [0.2, 1.0] P,
 	 * whole in [0.45, 1.8] P */
 	uint32_t P8 = c->period_q16 >> 8;
 	uint32_t half_min = P8 / 5u, half_max = P8, whole_min = P8 * 9u / 20u, whole_max = P8 * 9u / 5u;
 	uint32_t mod_min = (uint32_t)c->modulation_min << 8;
 
+	if (ne == 0)
+		return 0;
+	/* before a first minimum: the falling end of the fringe before */
+	j1 = ((uint32_t)pos[0] + 255u) >> 8;
+	if (!is_max[0] && jf < j1)
+		fragment(&fr[nf++], jf, j1, code, pflag, norm, kk);
 	for (m = 0; m < ne; m++) {
-		uint32_t a, b, e, counts[FRINGE_MAX_K], best, second, bi;
+		uint32_t a, b, e, ncen;
 		bool good = true;
 		struct fringe__fringe *f;
 
@@ -224,29 +301,44 @@ static uint32_t make_fringes(const struct fringe_decoder *dec, const int32_t *po
 		f->partial = (uint8_t)(e - a == 1);
 		f->order = -1;
 		f->proven = f->edge = 0;
+		f->shaped = (uint8_t)(e - a == 2);
+		f->half_mod = 0;
+		f->only = 0;
+		f->hw[0] = f->hw[1] = 0;
+		f->hm[0] = f->hm[1] = 0;
+		f->jm = is_max[a] ? f->j0 : FRINGE__MIN(((uint32_t)pos[a + 1] + 255u) >> 8, len);
 		for (b = a; b < e; b++) {
 			uint32_t w = (uint32_t)(pos[b + 1] - pos[b]);
 			uint32_t mv = val[b] > val[b + 1] ? val[b] - val[b + 1] : val[b + 1] - val[b];
-			uint32_t ref = 0, nref = 0;
+			bool near_prev = false, near_next = false, has_ref = false;
+
+			f->hw[is_max[b]] = w;
+			f->hm[is_max[b]] = mv;
+			if (mv >= mod_min)
+				f->half_mod |= (uint8_t)(1u << is_max[b]);
 
 			if (w < half_min || w > half_max || mv < mod_min)
 				good = false;
-			/* against the mean of the two neighbouring half periods (the
-			 * local period, which follows a smooth change of scale): a half
-			 * cut by a depth step is off by more than 30 % (most are) */
+			if (mv < mod_min || w < half_min || w > 3u * P8)
+				f->shaped = 0;
+			/* against the neighbouring half periods (the local period, which
+			 * follows a smooth change of scale): a half cut by a depth step is
+			 * off by more than 30 % from both (most are); agreeing with one
+			 * is enough, so a fringe beside a cut one stays good */
 			if (b >= 1) {
-				ref += (uint32_t)(pos[b] - pos[b - 1]);
-				nref++;
+				uint32_t ref = (uint32_t)(pos[b] - pos[b - 1]);
+
+				has_ref = true;
+				near_prev = 10u * w <= 13u * ref && 10u * w >= 7u * ref;
 			}
 			if (b + 2 < ne) {
-				ref += (uint32_t)(pos[b + 2] - pos[b + 1]);
-				nref++;
+				uint32_t ref = (uint32_t)(pos[b + 2] - pos[b + 1]);
+
+				has_ref = true;
+				near_next = 10u * w <= 13u * ref && 10u * w >= 7u * ref;
 			}
-			if (nref) {
-				ref /= nref;
-				if (10u * w > 13u * ref || 10u * w < 7u * ref)
-					good = false;
-			}
+			if (has_ref && !near_prev && !near_next)
+				good = false;
 		}
 		if (e - a == 2) {
 			uint32_t w = (uint32_t)(pos[e] - pos[a]);
@@ -254,26 +346,23 @@ static uint32_t make_fringes(const struct fringe_decoder *dec, const int32_t *po
 			if (w < whole_min || w > whole_max)
 				good = false;
 		}
-		/* colour vote over the central pixels (N > 1/2) */
-		for (i = 0; i < kk; i++)
-			counts[i] = 0;
-		for (j = f->j0; j < f->j1; j++)
-			if (norm[j] > 16384 && code[j] < kk && !pflag[j])
-				counts[code[j]]++;
-		best = second = 0;
-		bi = 0;
-		for (i = 0; i < kk; i++) {
-			if (counts[i] > best) {
-				second = best;
-				best = counts[i];
-				bi = i;
-			} else if (counts[i] > second) {
-				second = counts[i];
-			}
+		if (m == 0 && is_max[0] && jf < f->j0) {
+			f->j0 = jf; /* the rising pixels before the first maximum */
+			f->jm = ((uint32_t)pos[0] + 255u) >> 8;
 		}
-		f->code = best >= 2 && best > 2u * second ? (uint8_t)bi : FRINGE_CODE_UNKNOWN;
+		if (e == ne - 1 && is_max[e] && je > f->j1)
+			f->j1 = je; /* the falling pixels after the last maximum */
+		f->code = vote(code, pflag, norm, f->j0, f->j1, kk, &ncen);
+		/* a sinusoid is above its middle on half its period; a half cut by
+		 * a shadow or a step keeps much less */
+		if (10u * ncen < 3u * (f->j1 - f->j0))
+			f->shaped = 0;
 		f->good = (uint8_t)good;
 	}
+	/* after a last minimum: the rising start of the fringe after */
+	j1 = FRINGE__MIN(((uint32_t)pos[ne - 1] + 255u) >> 8, len);
+	if (!is_max[ne - 1] && j1 < je)
+		fragment(&fr[nf++], j1, je, code, pflag, norm, kk);
 	return nf;
 }
 
@@ -313,7 +402,7 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 	fringe__demod_line(vf, len, ext_pos, ext_val, ext_max, ne, c->demod, FRINGE__EXT_ZONE_TURN16, norm, wrapped,
 			   mod, &jf, &je);
 	if (!grey && je > jf) {
-		nf = make_fringes(dec, ext_pos, ext_val, ext_max, ne, code, pflag, norm, fr);
+		nf = make_fringes(dec, ext_pos, ext_val, ext_max, ne, code, pflag, norm, jf, je, fr);
 		fringe__order_line(c->pattern, dec->window_pos, fr, nf,
 				   c->edge_guard == FRINGE_EDGE_GUARD_OFF ? 0u : c->edge_guard,
 				   (int32_t *)(void *)(ws + l->cand), ws + l->bp);
@@ -345,7 +434,8 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 			while (fi + 1 < nf && j >= fr[fi].j1)
 				fi++;
 			f = nf ? &fr[fi] : NULL;
-			if (!f || j < f->j0 || j >= f->j1 || !f->proven) {
+			if (!f || j < f->j0 || j >= f->j1 || !f->proven || (f->only == 1 && j >= f->jm) ||
+			    (f->only == 2 && j < f->jm)) {
 				fl |= FRINGE_PX_NO_ORDER;
 			} else {
 				ord = (uint32_t)f->order;

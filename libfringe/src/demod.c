@@ -136,6 +136,82 @@ static void segment_extrema(const uint16_t *norm, uint32_t j0, uint32_t j1, int3
 	}
 }
 
+/*
+ * The pixels between a line's end and its first (last) extremum: the mirror
+ * of the neighbouring half period, normalised by that half's extrema (the
+ * missing extremum is the opposite one of that half). Up to one half width
+ * from the extremum: [j0, j1) with j1 = ceil(pos) (leading) or from
+ * ceil(pos) to j1 (trailing). rising: the intensity rises towards the
+ * extremum's right. Plain arccos, or position for LINEAR.
+ */
+#ifndef END_BY_POSITION
+#define END_BY_POSITION 1
+#endif
+#define END_N_MAX 24576 /* 0.75 in Q15 (measured: 0.9 doubled the max error of the grey-mode test) */
+
+static uint32_t norm_of(uint32_t v, uint32_t U, uint32_t L, uint32_t modv, uint32_t recip)
+{
+	if (v <= L || modv == 0)
+		return 0;
+	if (v >= U)
+		return 32768;
+	return ((v - L) * recip + 32768u) >> 16;
+}
+
+/* Returns the pixel range actually filled: from the extremum outwards while
+ * the progress away from the extremum (N, or 1 - N) grows and stays below
+ * END_N_MAX: beyond, the missing extremum is near, where a borrowed U or L
+ * decides the phase. Leading ends fill [*j0, j1) with *j0 raised, trailing
+ * ends [j0, *j1) with *j1 lowered. */
+static void end_half(const uint16_t *vf_q8, uint32_t *pj0, uint32_t *pj1, bool leading, int32_t p, int32_t hw,
+		     uint32_t U, uint32_t L, bool rising, uint32_t method, uint16_t *norm_q15, uint16_t *wrapped_turn16,
+		     uint8_t *mod)
+{
+	uint32_t j, v, n, modv = U > L ? U - L : 0, mod8 = FRINGE__MIN((modv + 128u) >> 8, 255u);
+	uint32_t recip = modv ? (1u << 31) / modv : 0, base = rising ? 0 : 32768u, half, j0 = *pj0, j1 = *pj1;
+	uint32_t away, last = 0, i;
+	uint64_t rl = ((uint64_t)32768 << 16) / (uint64_t)hw;
+	/* the extremum the pixels run away from: a maximum when the intensity
+	 * falls away from it, i.e. rising towards it on the leading side */
+	bool from_max = leading ? rising : !rising;
+
+	for (i = 0; i < j1 - j0; i++) {
+		j = leading ? j1 - 1 - i : j0 + i;
+		n = norm_of(vf_q8[j], U, L, modv, recip);
+		away = from_max ? 32768u - n : n;
+		if (away > END_N_MAX || away + 655u < last) /* 655: 2 % of noise allowed */
+			break;
+		last = FRINGE__MAX(last, away);
+	}
+	if (leading)
+		j0 = *pj0 = j1 - i;
+	else
+		j1 = *pj1 = j0 + i;
+	for (j = j0; j < j1; j++) {
+		int32_t dx = (int32_t)(j << 8) - p; /* signed distance from the extremum, px * 256 */
+
+		v = vf_q8[j];
+		if (v <= L || modv == 0)
+			n = 0;
+		else if (v >= U)
+			n = 32768;
+		else
+			n = ((v - L) * recip + 32768u) >> 16;
+		norm_q15[j] = (uint16_t)n;
+		mod[j] = (uint8_t)mod8;
+		if (method == FRINGE_DEMOD_LINEAR || END_BY_POSITION) {
+			/* phase runs on from the extremum's own: dx < 0 before it */
+			uint32_t r = ramp((uint32_t)(dx < 0 ? -dx : dx), rl);
+
+			r = FRINGE__MIN(r, 32768u);
+			half = dx < 0 ? 32768u - r : r;
+		} else {
+			half = fringe__acos_half_turn16(rising ? n : 32768u - n);
+		}
+		wrapped_turn16[j] = (uint16_t)FRINGE__MIN(base + half, 65535u);
+	}
+}
+
 void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_q8, const uint16_t *val_q8,
 			const uint8_t *is_max, uint32_t count, uint32_t method, uint32_t zone_turn16, uint16_t *norm_q15,
 			uint16_t *wrapped_turn16, uint8_t *mod, uint32_t *j_first, uint32_t *j_end)
@@ -188,6 +264,38 @@ void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_
 				n = rising ? norm_q15[j] : 32768u - norm_q15[j];
 				wrapped_turn16[j] = (uint16_t)FRINGE__MIN(base + fringe__acos_half_turn16(n), 65535u);
 			}
+		}
+	}
+	if (*j_end <= *j_first || count < 2)
+		return;
+	/* the line's ends, as far as one half width from the end extremum */
+	{
+		int32_t hw = pos_q8[1] - pos_q8[0], p = pos_q8[0], lim = p - hw;
+		uint32_t ja = lim <= 0 ? 0u : ((uint32_t)lim + 255u) >> 8;
+		bool max0 = is_max[0] != 0;
+
+		if (hw > 0 && ja < *j_first) {
+			U = max0 ? val_q8[0] : val_q8[1];
+			L = max0 ? val_q8[1] : val_q8[0];
+			/* before a maximum the intensity rises, before a minimum it falls */
+			end_half(vf_q8, &ja, j_first, true, p, hw, U, L, max0, method, norm_q15, wrapped_turn16, mod);
+			*j_first = ja;
+		}
+	}
+	{
+		int32_t hw = pos_q8[count - 1] - pos_q8[count - 2], p = pos_q8[count - 1];
+		int64_t lim = (int64_t)p + hw;
+		uint32_t jb = (uint32_t)FRINGE__MIN((lim + 255) >> 8, (int64_t)len);
+		bool maxl = is_max[count - 1] != 0;
+
+		if (hw > 0 && jb > *j_end) {
+			uint32_t je0 = *j_end;
+
+			U = maxl ? val_q8[count - 1] : val_q8[count - 2];
+			L = maxl ? val_q8[count - 2] : val_q8[count - 1];
+			/* after a maximum the intensity falls, after a minimum it rises */
+			end_half(vf_q8, &je0, &jb, false, p, hw, U, L, !maxl, method, norm_q15, wrapped_turn16, mod);
+			*j_end = jb;
 		}
 	}
 }

@@ -197,6 +197,15 @@ struct fringe__fringe {
 	uint8_t good;      /* plausible width and modulation */
 	uint8_t state;     /* chain state (internal) */
 	uint8_t proven, edge, partial;
+	uint8_t shaped;    /* complete, both halves modulated, a sinusoid's share of
+			      bright pixels: a real fringe of any width (a steep face) */
+	uint8_t half_mod;  /* bit 0: rising half (trough -> peak) present and modulated,
+			      bit 1: falling half likewise */
+	uint8_t only;      /* 0: the whole fringe; 1: only its rising half, 2: only its
+			      falling half is valid (a fringe cut by a shadow) */
+	uint32_t jm;       /* first pixel of the falling half (j0 if none rises) */
+	uint32_t hw[2];    /* widths of the rising and falling half, px * 256 (0: absent) */
+	uint32_t hm[2];    /* their modulations U - L, DN * 256 */
 };
 
 /* Chain states (distinct order offsets) kept per line. */

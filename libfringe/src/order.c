@@ -246,20 +246,84 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 				fr[i].proven = 1;
 		streak = 0;
 	}
-	/* ... and good unknown-code fringes bracketed by proven ones of the same state */
+	/* ... and fringes bracketed by proven ones of the same state: good ones
+	 * with an unknown code, and any real-looking one (good, or shaped: a
+	 * steep face stretches fringes beyond the width test) whose code matches */
 	for (f = 1; f + 1 < nf; f++) {
-		uint32_t a, b;
+		uint32_t b;
 
-		if (fr[f].proven || !fr[f].good || fr[f].code < k || !fr[f - 1].proven)
+		if (fr[f].proven || !fr[f - 1].proven)
 			continue;
-		for (b = f + 1; b < nf && !fr[b].proven && fr[b].good && fr[b].code >= k; b++)
-			;
-		if (b >= nf || !fr[b].proven || fr[b].state != fr[f - 1].state)
-			continue;
-		for (a = f; a < b; a++)
-			if (fr[a].state == fr[f - 1].state)
-				fr[a].proven = 1;
+		for (b = f; b < nf && !fr[b].proven; b++) {
+			int32_t K = (int32_t)b + states[fr[f - 1].state];
+
+			if (fr[b].good && fr[b].code >= k)
+				continue;
+			if ((fr[b].good || fr[b].shaped) && fr[b].code < k && K >= 0 && K < (int32_t)pat->count &&
+			    fr[b].code == pat->seq[K])
+				continue;
+			break;
+		}
+		if (b < nf && fr[b].proven && fr[b].state == fr[f - 1].state)
+			for (i = f; i < b; i++) {
+				fr[i].state = fr[f - 1].state;
+				fr[i].order = (int32_t)i + states[fr[i].state];
+				fr[i].proven = 1;
+			}
 		f = b;
+	}
+
+	/* ... and the half of a fringe cut by a shadow (or a dark stretch) that
+	 * shares its trough with a proven fringe: it is the next (previous)
+	 * order when its colour says so and its half is as wide as the proven
+	 * fringe's own (within 15 %: a shadow that cuts before the peak makes
+	 * a false peak and a shorter half) and modulated at least 70 % as much */
+	for (f = 0; f < nf; f++) {
+		const struct fringe__fringe *p;
+		uint32_t h;
+		int32_t K;
+
+		if (fr[f].proven || fr[f].good || fr[f].code >= k)
+			continue;
+		for (i = 0; i < 2; i++) {
+			/* i = 0: rising half after proven f - 1; i = 1: falling half before proven f + 1 */
+			if (i == 0 ? f == 0 : f + 1 >= nf)
+				continue;
+			p = &fr[i == 0 ? f - 1 : f + 1];
+			h = i == 0 ? 0u : 1u;
+			if (!p->proven || !p->good || p->partial || p->only || !(fr[f].half_mod & (1u << h)) ||
+			    fr[f].hw[h] == 0)
+				continue;
+			if (20u * fr[f].hw[h] > 23u * p->hw[h] || 20u * fr[f].hw[h] < 17u * p->hw[h])
+				continue;
+			/* and as bright: a half fading into a terminator has its peak early */
+			if (10u * fr[f].hm[h] < 7u * p->hm[h])
+				continue;
+			K = p->order + (i == 0 ? 1 : -1);
+			if (K < 0 || K >= (int32_t)pat->count || fr[f].code != pat->seq[K])
+				continue;
+			fr[f].order = K;
+			fr[f].state = p->state;
+			fr[f].proven = 1;
+			fr[f].only = (uint8_t)(h + 1);
+			break;
+		}
+	}
+
+	/* ... and the fragments at the line's ends (the pixels beyond the end
+	 * extrema that belong to the fringe beyond): the order next to a proven
+	 * complete neighbour, when their colour says so */
+	for (i = 0; i < 2 && nf >= 2; i++) {
+		struct fringe__fringe *g = &fr[i == 0 ? 0 : nf - 1];
+		const struct fringe__fringe *p = &fr[i == 0 ? 1 : nf - 2];
+		int32_t K = p->order + (i == 0 ? -1 : 1);
+
+		if (g->partial != 2 || !p->proven || !p->good || p->only || g->code >= k || K < 0 ||
+		    K >= (int32_t)pat->count || g->code != pat->seq[K])
+			continue;
+		g->order = K;
+		g->state = p->state;
+		g->proven = 1;
 	}
 
 	/* 4. edge guard */
@@ -286,7 +350,7 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 	}
 	/* proven fringes touching a bad one, with a width out of line */
 	for (f = 0; f < nf; f++) {
-		if (!fr[f].proven || fr[f].partial)
+		if (!fr[f].proven || !fr[f].good || fr[f].partial)
 			continue;
 		if (f > 0 && !fr[f - 1].good && f + 1 < nf && fr[f + 1].good && !fr[f + 1].partial &&
 		    width_jump(&fr[f], &fr[f + 1]))
