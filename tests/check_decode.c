@@ -109,7 +109,7 @@ START_TEST(test_ideal_and_noise)
 		snprintf(name, sizeof(name), "noise %.0f DN", noise[i]);
 		run(&sp, NULL, &r, name);
 		ck_assert_uint_eq(r.s.wrong, 0);
-		ck_assert_double_ge(r.cover, 0.97);
+		ck_assert_double_ge(r.cover, 0.99); /* measured 0.997 (line ends decode) */
 		ck_assert_double_le(r.s.rms_rad, max_rms[i]);
 		ck_assert_double_le(r.s.max_rad, i < 3 ? 0.08 : 0.2);
 	}
@@ -127,7 +127,7 @@ START_TEST(test_contrast_ambient)
 	sp.cam.noise = 1;
 	run(&sp, NULL, &r, "low contrast");
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.95);
+	ck_assert_double_ge(r.cover, 0.98); /* measured 0.997 */
 	ck_assert_double_le(r.s.rms_rad, 0.03);
 
 	spec_default(&sp);
@@ -136,7 +136,7 @@ START_TEST(test_contrast_ambient)
 	sp.cam.noise = 1;
 	run(&sp, NULL, &r, "ambient 110");
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.97);
+	ck_assert_double_ge(r.cover, 0.99); /* measured 0.997 */
 	ck_assert_double_le(r.s.rms_rad, 0.012);
 
 	/* too little modulation: everything dark, nothing claimed */
@@ -167,7 +167,7 @@ START_TEST(test_albedo)
 	sp.damage = albedo_steps;
 	run(&sp, NULL, &r, "albedo steps");
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.95);
+	ck_assert_double_ge(r.cover, 0.98); /* measured 0.997 */
 	ck_assert_double_le(r.s.rms_rad, 0.07); /* measured 0.054: the half periods that hold a step are bent */
 	ck_assert_double_le(r.s.max_rad, 1.2);
 }
@@ -202,7 +202,7 @@ START_TEST(test_misread_colour)
 	run(&sp, misread, &r, "misread colour");
 	/* the misread fringes are lost (2 of ~62), their neighbours are not */
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.92);
+	ck_assert_double_ge(r.cover, 0.95); /* measured 0.966 */
 }
 END_TEST
 
@@ -239,7 +239,7 @@ START_TEST(test_shadow_and_steps)
 	sp.user = &st;
 	run(&sp, NULL, &r, "shadow");
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.92);
+	ck_assert_double_ge(r.cover, 0.96); /* measured 0.981 */
 
 	/* shadow + dropped fringes: 2.5 fringes skipped behind a 1.5-period shadow */
 	st.at = 600;
@@ -247,7 +247,7 @@ START_TEST(test_shadow_and_steps)
 	st.jump = 40;
 	run(&sp, NULL, &r, "dropped fringes");
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.88);
+	ck_assert_double_ge(r.cover, 0.96); /* measured 0.981 */
 
 	/* a depth step without a shadow: 1.5 fringes skipped at one pixel */
 	st.at = 640;
@@ -255,13 +255,13 @@ START_TEST(test_shadow_and_steps)
 	st.jump = 24;
 	run(&sp, NULL, &r, "step 1.5 fr");
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.88);
+	ck_assert_double_ge(r.cover, 0.92); /* measured 0.941 */
 
 	/* a step of exactly 3 fringes: the colours line up again (same phase) */
 	st.jump = 48;
 	run(&sp, NULL, &r, "step 3 fr");
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.88);
+	ck_assert_double_ge(r.cover, 0.94); /* measured 0.964 */
 }
 END_TEST
 
@@ -324,8 +324,164 @@ START_TEST(test_random_damage)
 	sp.damage = random_damage;
 	run(&sp, misread_one, &r, "random damage");
 	/* measured: see the printed rate; bound it to catch regressions */
-	ck_assert_double_le(r.wrong_rate, 8e-4); /* measured 5.8e-4 (130 px, all beside steps) */
-	ck_assert_double_ge(r.cover, 0.90);
+	ck_assert_double_le(r.wrong_rate, 4e-4); /* measured 2.7e-4 (62 px, all beside steps; 5.8e-4 before
+						    the segment-wise order decode) */
+	ck_assert_double_ge(r.cover, 0.93); /* measured 0.953 */
+}
+END_TEST
+
+/* A line made of segments (camera px [x0, x1)), each its own surface: its
+ * projector coordinate starts `jump` projector px beyond where the default
+ * plane mapping (edge[] as made) has it at x0 (or continues from the
+ * previous segment's end when `cont`), and runs at `scale` projector px per
+ * camera px; shadow segments see no light. Segments shift by one camera
+ * pixel every 4 rows, so the cuts fall at every phase. */
+struct segment {
+	uint32_t x0, x1;
+	int shadow, cont;
+	double jump, scale;
+};
+
+struct segments {
+	const struct segment *seg;
+	uint32_t n;
+};
+
+static void segment_damage(uint32_t row, uint32_t len, double *edge, double *al, double (*ov)[3], void *u)
+{
+	const struct segments *ss = u;
+	uint32_t i, k, d = row / 4;
+	double plane0 = edge[0], plane1 = edge[1] - edge[0], start = 0;
+
+	(void)al, (void)ov;
+	for (k = 0; k < ss->n; k++) {
+		const struct segment *g = &ss->seg[k];
+		uint32_t a = g->x0 ? g->x0 + d : 0, b = k + 1 < ss->n ? g->x1 + d : len + 1;
+
+		if (!g->shadow && !g->cont)
+			start = plane0 + plane1 * a + g->jump;
+		for (i = a; i < b && i <= len; i++) {
+			if (g->shadow)
+				edge[i] = NAN;
+			else
+				edge[i] = start + g->scale * (i - a);
+		}
+		if (!g->shadow)
+			start += g->scale * (b - a);
+	}
+}
+
+/* Decodes a frame of segmented lines; checks no valid pixel has a wrong
+ * order and that every segment is covered at least min_cover (in the
+ * segment's pixels with light, minus guard px at each side). */
+static void run_segments(const struct segment *seg, uint32_t n, uint32_t guard, double min_cover, const char *name)
+{
+	struct segments ss = {seg, n};
+	struct frame_spec sp;
+	struct frame f;
+	struct frame_out fo;
+	struct fringe_decode_config cfg;
+	struct fringe_decoder dec;
+	struct synth_score sc;
+	uint32_t k, y, x, lit[8] = {0}, val[8] = {0};
+	double worst = 1;
+
+	ck_assert_uint_le(n, 8);
+	spec_default(&sp);
+	sp.height = 32;
+	sp.cam.noise = 2;
+	sp.damage = segment_damage;
+	sp.user = &ss;
+	frame_make(&f, &sp);
+	frame_out_alloc(&fo, (size_t)f.width * f.height);
+	frame_decode_config(&sp, &cfg);
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	ck_assert_int_ge(frame_decode(&dec, &f, &fo), 0);
+	check_ranges(&dec, &fo);
+	frame_score(&f, &fo, 0, f.height, &sc);
+	for (y = 0; y < f.height; y++)
+		for (k = 0; k < n; k++) {
+			uint32_t d = y / 4, a = (seg[k].x0 ? seg[k].x0 + d : 0) + guard;
+			uint32_t b = (k + 1 < n ? seg[k].x1 + d : f.width) - guard;
+
+			for (x = a; x < b && x < f.width; x++) {
+				size_t i = (size_t)y * f.width + x;
+
+				if (isnan(f.truth[i]))
+					continue;
+				lit[k]++;
+				val[k] += (fo.o.flags[i] & FRINGE_PX_VALID) != 0;
+			}
+		}
+	printf("  %-14s wrong orders %u of %u valid; segment coverage", name, sc.wrong, sc.valid);
+	for (k = 0; k < n; k++) {
+		double c = lit[k] ? (double)val[k] / lit[k] : 1;
+
+		printf(" %.3f", c);
+		if (lit[k] && c < worst)
+			worst = c;
+	}
+	printf("\n");
+	ck_assert_uint_eq(sc.wrong, 0);
+	ck_assert_double_ge(worst, min_cover);
+	frame_out_free(&fo);
+	frame_free(&f);
+}
+
+START_TEST(test_segments)
+{
+	/* the fan blade of the thesis set-up: plane, a raised blade seen with
+	 * shorter fringes (orders jump ahead), its projector shadow, the plane
+	 * again, whose orders continue below the blade's offset (the shadow
+	 * holds fewer orders than fringe-like things). Measured: every segment
+	 * decodes (plane 0.98, blade 0.99, plane 0.99 beyond 1.5 fringes of guard). */
+	static const struct segment fan[] = {
+		{0, 360, 0, 0, 0, 0.8}, {360, 650, 0, 0, 56, 1.1}, {650, 840, 1, 0, 0, 0}, {840, 0, 0, 0, 0, 0.8}};
+	/* the gauge block: plane, a top face of 11 fringes 3.3 fringes ahead,
+	 * its shadow, the plane */
+	static const struct segment gauge[] = {
+		{0, 420, 0, 0, 0, 0.8}, {420, 640, 0, 0, 53, 0.8}, {640, 720, 1, 0, 0, 0}, {720, 0, 0, 0, 0, 0.8}};
+	/* two objects and two shadows on one line: each segment of n fringes or
+	 * more is decoded on its own (the short top, 5 fringes, too) */
+	static const struct segment two[] = {{0, 200, 0, 0, 0, 0.8},    {200, 300, 0, 0, 40, 0.8},
+					     {300, 360, 1, 0, 0, 0},    {360, 700, 0, 0, 0, 0.8},
+					     {700, 900, 0, 0, 70, 0.9}, {900, 1000, 1, 0, 0, 0},
+					     {1000, 0, 0, 0, 0, 0.8}};
+
+	run_segments(fan, 4, 30, 0.9, "fan blade");
+	run_segments(gauge, 4, 30, 0.9, "gauge block");
+	run_segments(two, 7, 30, 0.85, "two objects");
+}
+END_TEST
+
+/* A step whose cut fringe merges with a same-coloured one beyond it: the
+ * orders K, K + 1 before the step have the colours of K + 3, K + 4, so the
+ * chain could put the jump a fringe early or late (the cuboid's left edge);
+ * the guard must drop every fringe that both offsets explain. */
+START_TEST(test_ambiguous_step)
+{
+	const struct fringe_pattern *pat = pattern_1024();
+	struct frame_spec sp;
+	struct result r;
+	struct step st;
+	uint32_t K, found = 0;
+
+	for (K = 8; K + 5 < pat->count && !found; K++)
+		if (pat->seq[K] == pat->seq[K + 3] && pat->seq[K + 1] == pat->seq[K + 4])
+			found = K;
+	ck_assert_uint_gt(found, 0);
+	spec_default(&sp);
+	sp.cam.noise = 1;
+	/* the step in the middle of fringe found + 1 (projector 16 (K + 1.5) - 3.3
+	 * at 0.8 projector px per camera px), 3 fringes plus a bit skipped */
+	st.at = (uint32_t)((16.0 * (found + 1.45) - 3.3) / 0.8);
+	st.shadow = 0;
+	st.jump = 16 * 3.1;
+	sp.damage = step_damage;
+	sp.user = &st;
+	run(&sp, NULL, &r, "ambiguous step");
+	ck_assert_uint_eq(r.s.wrong, 0);
+	ck_assert_double_ge(r.cover, 0.9);
 }
 END_TEST
 
@@ -765,7 +921,7 @@ START_TEST(test_phase_correction_and_explicit_sequence)
 	sp.cam.noise = 1;
 	run(&sp, NULL, &r, "k4 n4 explicit");
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.95);
+	ck_assert_double_ge(r.cover, 0.98); /* measured 0.997 */
 }
 END_TEST
 
@@ -784,6 +940,8 @@ int main(void)
 	tcase_add_test(tc, test_shadow_and_steps);
 	tcase_add_test(tc, test_saturation);
 	tcase_add_test(tc, test_random_damage);
+	tcase_add_test(tc, test_segments);
+	tcase_add_test(tc, test_ambiguous_step);
 	tcase_add_test(tc, test_band_split_formats_orientation);
 	tcase_add_test(tc, test_edge_cases);
 	tcase_add_test(tc, test_api_errors);
