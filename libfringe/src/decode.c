@@ -312,8 +312,8 @@ static uint32_t make_fringes(const struct fringe_decoder *dec, const int32_t *po
 			uint32_t mv = val[b] > val[b + 1] ? val[b] - val[b + 1] : val[b + 1] - val[b];
 			bool near_prev = false, near_next = false, has_ref = false;
 
-			f->hw[is_max[b]] = w;
-			f->hm[is_max[b]] = mv;
+			f->hw[is_max[b]] = (uint16_t)FRINGE__MIN(w, 65535u);
+			f->hm[is_max[b]] = (uint16_t)mv; /* at most 255 * 256 */
 			if (mv >= mod_min)
 				f->half_mod |= (uint8_t)(1u << is_max[b]);
 

@@ -181,8 +181,10 @@ uint32_t fringe__demod_default(void);
 /* Per-pixel normalisation and demodulation between consecutive extrema
  * (method: ACOS, EXTREMA or LINEAR, not DEFAULT):
  * fills norm_q15, wrapped_turn16 and mod (U - L in DN, saturated to 255)
- * for every pixel j with pos[0] <= 256 j < pos[count - 1]; returns the
- * first and last + 1 such pixel in *j_first, *j_end (equal when none). */
+ * for every pixel j with pos[0] <= 256 j < pos[count - 1], and beyond the
+ * end extrema for up to one half period towards the line's ends (see
+ * end_half in demod.c); returns the first and last + 1 pixel filled in
+ * *j_first, *j_end (equal when none). */
 void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_q8, const uint16_t *val_q8,
 			const uint8_t *is_max, uint32_t count, uint32_t method, uint32_t zone_turn16, uint16_t *norm_q15,
 			uint16_t *wrapped_turn16, uint8_t *mod, uint32_t *j_first, uint32_t *j_end);
@@ -204,8 +206,9 @@ struct fringe__fringe {
 	uint8_t only;      /* 0: the whole fringe; 1: only its rising half, 2: only its
 			      falling half is valid (a fringe cut by a shadow) */
 	uint32_t jm;       /* first pixel of the falling half (j0 if none rises) */
-	uint32_t hw[2];    /* widths of the rising and falling half, px * 256 (0: absent) */
-	uint32_t hm[2];    /* their modulations U - L, DN * 256 */
+	uint16_t hw[2];    /* widths of the rising and falling half, px * 256 saturated at
+			      65535 (0: absent) */
+	uint16_t hm[2];    /* their modulations U - L, DN * 256 */
 };
 
 /* Chain states (distinct order offsets) kept per line. */

@@ -23,29 +23,40 @@
  *    A change of D from fringe f - 1 to f costs
  *      - upwards (a depth edge or a shadow: orders jump forward): 3 between
  *        two good fringes, 1 when either is bad;
- *      - downwards: 1 when f or f - 1 is bad (a bad fringe may be no fringe
- *        at all: a cut fringe or noise in a shadow, which shifts the
- *        fringe index but not the order), else 6 (two good fringes with
- *        orders out of sequence: only a spurious good fringe, or a surface
- *        seen in reverse order, explains it; a segment of n matching
- *        fringes, +2n, still pays for it).
+ *      - downwards, into a good fringe after a run of b bad ones, by at
+ *        most b: 1 (a bad fringe may be no fringe at all, a cut fringe or
+ *        noise in a shadow, which shifts the fringe index but not the
+ *        order); any other fall: 6 (orders out of sequence: only a spurious
+ *        good fringe, or a surface seen in reverse order, explains it; a
+ *        segment of n matching fringes, +2n, still pays for it).
  *    One misread fringe costs 2 and cannot move its neighbours; a chance
  *    window across a segment boundary costs two changes and gains nothing
  *    over the true segments.
  * 3. Proof. A fringe is proven when its code equals seq[K] and it lies in a
  *    streak of at least n consecutive such fringes with the same D: that
  *    streak is a window of the sequence, which occurs once, so K cannot be
- *    anything else. A good fringe with an unknown code between two proven
- *    fringes of the same D, with only good fringes between them, is proven
- *    too: those fringes span exactly as many orders as fringes, one each.
+ *    anything else. Between two proven fringes of the same D every fringe
+ *    is proven too when it is good with an unknown code, or good or
+ *    "shaped" (a complete, modulated fringe stretched beyond the width test
+ *    by a steep face) with the matching code: those fringes span exactly as
+ *    many orders as fringes, one each.
+ *    Beside a proven complete fringe, the half of a bad fringe that shares
+ *    its trough (the fringe cut by a shadow or a dark stretch) is proven as
+ *    the next (previous) order when its colour matches, its half is as wide
+ *    as the proven fringe's (within 15 %: a shadow cutting before the peak
+ *    makes a false, early peak) and as modulated (70 %); only that half is
+ *    valid. The fragments beyond the end extrema of a line are proven the
+ *    same way from their neighbour and their colour.
  *    Everything else is left unknown, never guessed.
  * 4. Edge guard. Where D changes between two good fringes (a depth edge
- *    inside the fringe train) the guard fringes on each side are dropped: a
- *    fringe cut by a step can merge with a same-coloured one beyond it and
- *    look proven. Where bad fringes separate the segments (a shadow, a cut
- *    fringe that failed the width test) they already absorb the cut, and the
- *    guard is applied only to proven fringes that touch the bad ones and
- *    are narrower or wider than their other neighbour by 30 %.
+ *    inside the fringe train) the change could sit anywhere among the
+ *    fringes that match both offsets: the cut is widened over them, and the
+ *    guard fringes beyond on each side are dropped too (a fringe cut by a
+ *    step can merge with a same-coloured one beyond it and look proven).
+ *    Where bad fringes separate the segments (a shadow, a cut fringe that
+ *    failed the width test) they already absorb the cut; only proven good
+ *    fringes touching a bad one whose width is 30 % off their other
+ *    neighbour's are dropped.
  */
 #include "internal.h"
 
