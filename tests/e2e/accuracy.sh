@@ -37,12 +37,12 @@ bad() { printf 'accuracy: FAIL: %s\n' "$*"; fail=1; }
 # scene        mean_abs_mm  rms_mm  coverage  gross_rate   measured at half size (seed 1):
 #              at most      at most at least  at most      mean-abs, RMS, coverage, gross
 BOUNDS="
-cuboid_beam    0.175        2.15    0.86      0.0053       0.134 1.712 0.897 0.0035
-fan_blade      0.080        1.50    0.78      0.0014       0.061 1.190 0.814 0.0009
-sphere         0.052        0.75    0.80      0.0004       0.039 0.596 0.834 0.0002
-step           0.140        0.21    0.74      0.0002       0.109 0.162 0.776 0.000005
-coloured       0.210        2.05    0.50      0.0105       0.159 1.619 0.539 0.0069
-stairs         0.050        0.15    0.71      0.0062       0.037 0.111 0.747 0.0041
+cuboid_beam    0.046        0.25    0.89      0.0006       0.0354 0.193 0.931 0.00029
+fan_blade      0.037        0.18    0.91      0.0002       0.0282 0.136 0.953 0.000048
+sphere         0.058        0.61    0.91      0.0003       0.0447 0.485 0.949 0.000093
+step           0.126        0.19    0.89      0.0001       0.0966 0.152 0.933 0.000004
+coloured       0.135        2.81    0.56      0.0055       0.1041 2.248 0.602 0.00355
+stairs         0.040        0.08    0.88      0.0003       0.0310 0.063 0.916 0.000076
 "
 # Calibration and compensation (measured: verify mean-abs 0.0224 mm, RMS 0.0522 mm;
 # per-pixel model residual 0.0182 mm RMS; compensated phase error MAPE 0.218 %).

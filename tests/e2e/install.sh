@@ -6,9 +6,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
+trap 'rc=$?; [ $rc = 0 ] || { echo "install: failed (exit $rc)"; tail -20 "$d"/*.log 2>/dev/null; }; rm -rf "$d"' EXIT
 dest=$d/root
-make --no-print-directory -s BUILDDIR="$BUILD" SANITIZE="${SANITIZE:-}" install DESTDIR="$dest" PREFIX=/usr/local > "$d/install.log"
+make --no-print-directory -s BUILDDIR="$BUILD" SANITIZE="${SANITIZE:-}" install DESTDIR="$dest" PREFIX=/usr/local > "$d/install.log" 2>&1
 for f in usr/local/lib/libfringe.a usr/local/lib/libfringe.so usr/local/include/fringe/fringe.h \
 	usr/local/lib/pkgconfig/libfringe.pc usr/local/bin/fringe; do
 	[ -e "$dest/$f" ] || { echo "install: $f missing"; exit 1; }
