@@ -130,21 +130,32 @@ check-fuzz-corpus: $(REPLAY_BINS)
 	echo "check-fuzz-corpus: $(words $(FUZZ_NAMES)) fuzz targets replayed their corpora"
 
 FUZZ_SECONDS ?= 60
-## fuzz: build the fuzz targets with clang's libFuzzer + ASan and fuzz each for FUZZ_SECONDS (default 60)
+# FUZZ_ONLY="decode calib" fuzzes only those targets (names without fuzz_);
+# FUZZ_ARGS adds libFuzzer options. Memory: 2 GB RSS per target at most, one
+# allocation at most 1 GB (an image header announcing more is a finding).
+FUZZ_ONLY ?=
+FUZZ_ARGS ?=
+FUZZ_RUN_NAMES := $(if $(FUZZ_ONLY),$(filter $(FUZZ_ONLY:%=fuzz_%),$(FUZZ_NAMES)),$(FUZZ_NAMES))
+## fuzz: build the fuzz targets with clang's libFuzzer + ASan and fuzz each for FUZZ_SECONDS (default 60; FUZZ_ONLY=names)
 fuzz:
 	$(Q)$(MAKE) --no-print-directory CC=clang CXX=clang++ BUILDDIR=build/fuzz \
 		EXTRA_CFLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all" \
-		FUZZ_ENGINE= FUZZ_LDFLAGS="-fsanitize=fuzzer,address,undefined" fuzz-run
+		FUZZ_ENGINE= FUZZ_LDFLAGS="-fsanitize=fuzzer,address,undefined" $(if $(filter 0,$(FUZZ_SECONDS)),fuzz-bins,fuzz-run)
 
-fuzz-run: $(REPLAY_BINS)
-	$(Q)for n in $(FUZZ_NAMES); do d=build/fuzz/corpus/$${n#fuzz_}; mkdir -p $$d; \
+# FUZZ_SECONDS=0 only builds the targets (then several `make fuzz FUZZ_ONLY=x`
+# can run side by side on the same build folder).
+fuzz-bins: $(FUZZ_RUN_NAMES:%=$(B)/tests/fuzz/replay_%)
+
+fuzz-run: $(FUZZ_RUN_NAMES:%=$(B)/tests/fuzz/replay_%)
+	$(Q)for n in $(FUZZ_RUN_NAMES); do d=$(B)/corpus/$${n#fuzz_}; mkdir -p $$d; \
 		echo "== fuzzing $$n for $(FUZZ_SECONDS) s"; \
 		$(B)/tests/fuzz/replay_$$n -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
-			-artifact_prefix=build/fuzz/$$n- $$d tests/fuzz/corpus/$${n#fuzz_} 2>&1 | \
-			grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|crash-|timeout-' ; \
-		[ $${PIPESTATUS[0]} = 0 ] || { echo "fuzz: $$n found a failure (artifacts in build/fuzz/)"; exit 1; }; \
+			-rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=20 $(FUZZ_ARGS) \
+			-artifact_prefix=$(B)/$$n- $$d tests/fuzz/corpus/$${n#fuzz_} 2>&1 | \
+			grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|crash-|timeout-|oom-|leak-' ; \
+		[ $${PIPESTATUS[0]} = 0 ] || { echo "fuzz: $$n found a failure (artifacts in $(B)/)"; exit 1; }; \
 	done
-.PHONY: check-fuzz-corpus fuzz fuzz-run
+.PHONY: check-fuzz-corpus fuzz fuzz-run fuzz-bins
 
 # --- benchmark (native only) ------------------------------------------------
 BENCH_BIN := $(B)/tests/bench/bench_decode

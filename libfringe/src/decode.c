@@ -29,7 +29,8 @@ FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct frin
 	memset(dec, 0, sizeof(*dec));
 	dec->cfg = *cfg;
 	c = &dec->cfg;
-	if (c->width == 0 || c->height == 0 || c->orientation > FRINGE_HORIZONTAL || c->mode > FRINGE_MODE_GREY ||
+	if (c->width == 0 || c->height == 0 || c->width > FRINGE_MAX_SIDE || c->height > FRINGE_MAX_SIDE ||
+	    c->orientation > FRINGE_HORIZONTAL || c->mode > FRINGE_MODE_GREY ||
 	    c->demod > FRINGE_DEMOD_LINEAR || c->period_q16 < (2u << 16) || c->period_q16 > (65535u << 16))
 		return FRINGE_ERR_INVAL;
 	if (c->demod == FRINGE_DEMOD_DEFAULT)
@@ -446,8 +447,8 @@ static void period_layout_of(uint32_t len, struct period_layout *l)
 	o = ALIGN8(o + len + 1u);
 	l->sp = o;
 	o = ALIGN8(o + 4u * (len / 2u + 2u));
-	l->hist = o;
-	o = ALIGN8(o + 4u * (len + 1u));
+	l->hist = o; /* pass 1: len + 1 whole-pixel bins; pass 2: 256 sub-pixel bins */
+	o = ALIGN8(o + 4u * FRINGE__MAX(len + 1u, 256u));
 	l->acc = o;
 	o = ALIGN8(o + 4u * len);
 	l->total = o;
@@ -457,7 +458,7 @@ FRINGE_API size_t fringe_estimate_period_workspace_size(uint32_t line_len)
 {
 	struct period_layout l;
 
-	if (line_len == 0)
+	if (line_len == 0 || line_len > FRINGE_MAX_SIDE)
 		return 0;
 	period_layout_of(line_len, &l);
 	return l.total;
@@ -548,7 +549,8 @@ FRINGE_API int fringe_estimate_period(const struct fringe_image *img, uint32_t o
 	int32_t e;
 
 	if (!img || !img->data || !work || !period_q16 || img->width == 0 || img->height == 0 ||
-	    orientation > FRINGE_HORIZONTAL || ((uintptr_t)work & 7u))
+	    img->width > FRINGE_MAX_SIDE || img->height > FRINGE_MAX_SIDE || orientation > FRINGE_HORIZONTAL ||
+	    ((uintptr_t)work & 7u))
 		return FRINGE_ERR_INVAL;
 	bpp = bpp_of(img->format);
 	if (bpp == 0)

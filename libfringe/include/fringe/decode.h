@@ -50,11 +50,15 @@ enum fringe_mode {
 /* Entries of the optional wrapped-phase correction table. */
 #define FRINGE_PHASE_CORR_SIZE 256
 
+/* Largest frame side (px) the decoder and the period estimate accept, so
+ * that every workspace size and row offset fits 32-bit arithmetic. */
+#define FRINGE_MAX_SIDE 65536u
+
 /* Decoder parameters; zero means default. */
 struct fringe_decode_config {
 	const struct fringe_pattern *pattern; /* required in colour mode; borrowed for the decoder's life */
 	uint32_t mode;          /* enum fringe_mode */
-	uint32_t width, height; /* required: camera frame size, px */
+	uint32_t width, height; /* required: camera frame size, px (1..FRINGE_MAX_SIDE) */
 	uint32_t orientation;   /* coding direction in the camera image (enum fringe_orientation) */
 	uint32_t period_q16;    /* required: fringe period seen by the camera, camera px, 16.16
 				   (measure it on the reference plane, fringe_estimate_period()) */
@@ -145,8 +149,10 @@ FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const s
 /* Estimates the fringe period along the coding direction (camera px, 16.16)
  * from the spacing of the extrema of V over every line of img, as the median
  * over lines. For the reference plane at calibration. Returns 0, or
- * FRINGE_ERR_NOFRINGE when no line shows at least 4 fringes. work as for
- * decoding: at least fringe_estimate_period_workspace_size(line length). */
+ * FRINGE_ERR_NOFRINGE when no line shows at least 4 fringes, FRINGE_ERR_INVAL
+ * for a side above FRINGE_MAX_SIDE. work as for decoding: at least
+ * fringe_estimate_period_workspace_size(line length) (0 for a line length of
+ * 0 or above FRINGE_MAX_SIDE). */
 FRINGE_API size_t fringe_estimate_period_workspace_size(uint32_t line_len);
 FRINGE_API int fringe_estimate_period(const struct fringe_image *img, uint32_t orientation,
 				      void *work, size_t work_size, uint32_t *period_q16);
