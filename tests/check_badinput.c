@@ -507,6 +507,39 @@ START_TEST(test_stride_format_lines)
 }
 END_TEST
 
+/* The period estimate on short lines (under 256 px) with exactly the
+ * workspace it asks for: its sub-pixel histogram once ran past it. */
+START_TEST(test_period_short_lines)
+{
+	uint32_t len;
+
+	for (len = 8; len <= 300; len += 20) {
+		const uint32_t h = 3, stride = 3 * len;
+		struct gbuf gw, gf;
+		uint8_t *px = gb_alloc(&gf, (size_t)stride * h, 0);
+		size_t ws = fringe_estimate_period_workspace_size(len), i;
+		void *work = gb_alloc(&gw, ws, 0x5A);
+		struct fringe_image img = {px, len, h, stride, FRINGE_FMT_RGB888};
+		uint32_t period = 0;
+		int r;
+
+		for (i = 0; i < (size_t)stride * h; i++) /* 6 px fringes, red */
+			px[i] = (i % 3) == 0 ? (uint8_t)(i / 3 % len % 6 < 3 ? 40 : 220) : 10;
+		r = fringe_estimate_period(&img, FRINGE_VERTICAL, work, ws, &period);
+		gb_check(&gw, "period workspace");
+		gb_check(&gf, "period frame");
+		if (len >= 6 * 5) {
+			ck_assert_int_eq(r, 0);
+			ck_assert_int_eq((int)((period + 32768) >> 16), 6);
+		} else {
+			ck_assert_int_eq(r, FRINGE_ERR_NOFRINGE);
+		}
+		gb_free(&gw);
+		gb_free(&gf);
+	}
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("badinput");
@@ -520,6 +553,7 @@ int main(void)
 	tcase_add_test(tc, test_decoder_params);
 	tcase_add_test(tc, test_frames_without_fringes);
 	tcase_add_test(tc, test_stride_format_lines);
+	tcase_add_test(tc, test_period_short_lines);
 	suite_add_tcase(s, tc);
 	sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);
