@@ -171,3 +171,6 @@ bench: $(BENCH_BIN)
 			$(A64_LIB_DIR)/libfringe.a >/dev/null && \
 		text=$$(aarch64-linux-gnu-size -t $(A64_LIB_DIR)/libfringe.a | awk 'END {print $$1}'); fi; \
 	$(BENCH_BIN) --text-aarch64 $$text $(BENCH_ARGS)
+# Keep the fuzz targets' objects (make would delete them as intermediates and
+# relink every target on the next run).
+.SECONDARY: $(FUZZ_NAMES:%=$(B)/tests/fuzz/%.o) $(B)/tests/fuzz/replay_main.o

@@ -360,6 +360,8 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 		if (fl == 0) {
 			int64_t a = ((int64_t)(grey ? 0u : ord) << 16) + corrected(c->phase_corr_turn16, w);
 
+			if (grey) /* the wrapped phase stays wrapped (decode.h: < 65536) after the correction */
+				a &= 0xFFFF;
 			if (a >= 0 && a < (int64_t)FRINGE_PHASE_INVALID) {
 				fl = FRINGE_PX_VALID;
 				ph = (uint32_t)a;

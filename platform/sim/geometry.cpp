@@ -1,5 +1,7 @@
 #include "platform/sim/geometry.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -536,6 +538,9 @@ static Status load_obj(std::istream &in, const std::string &path, TriMesh &out)
 
 Status load_mesh(const std::string &path, TriMesh &out)
 {
+	struct stat st;
+	if (stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+		return {Error::BadInput, path + ": not a regular file"}; // a device or FIFO would never end
 	std::ifstream in(path);
 	if (!in)
 		return {Error::NotFound, "cannot open mesh " + path};

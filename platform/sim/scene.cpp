@@ -1,4 +1,5 @@
 #include "platform/sim/scene.hpp"
+#include "io/yaml_guard.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -407,14 +408,15 @@ Status parse(const std::string &path, Scene &sc, int depth)
 {
 	if (depth > 8)
 		return {Error::BadInput, path + ": include nesting deeper than 8 (a cycle?)"};
-	{
-		std::ifstream probe(path);
-		if (!probe)
-			return {Error::NotFound, "cannot open scene " + path};
-	}
+	std::string text;
+	Status rs = read_yaml_file(path, text, size_t(16) << 20);
+	if (rs.code() == Error::NotFound)
+		return {Error::NotFound, "cannot open scene " + path};
+	if (!rs)
+		return rs;
 	cv::FileStorage fs;
 	try {
-		if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
+		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
 			return {Error::BadInput, path + ": not a readable YAML file"};
 	} catch (const cv::Exception &e) {
 		return {Error::BadInput, path + ": " + e.msg};
@@ -504,7 +506,12 @@ Status load_scene(const std::string &path, Scene &out)
 	sc.camera.R = look_at(sc.camera.C, Eigen::Vector3d(0, 66, 0), Eigen::Vector3d(1, 0, 0));
 	sc.projector.C = Eigen::Vector3d(0, 0, 600);
 	sc.projector.R = look_at(sc.projector.C, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0));
-	Status s = parse(path, sc, 0);
+	Status s;
+	try {
+		s = parse(path, sc, 0);
+	} catch (const cv::Exception &e) { // a node of another type than its key needs (e.g. a list as the root)
+		return {Error::BadInput, path + ": malformed scene: " + e.msg};
+	}
 	if (!s)
 		return s;
 	s = validate(sc);
@@ -517,12 +524,15 @@ Status load_scene(const std::string &path, Scene &out)
 
 Status load_faults(const std::string &path, FaultConfig &out)
 {
-	std::ifstream probe(path);
-	if (!probe)
+	std::string text;
+	Status s = read_yaml_file(path, text, size_t(16) << 20);
+	if (s.code() == Error::NotFound)
 		return {Error::NotFound, "cannot open fault file " + path};
+	if (!s)
+		return s;
 	cv::FileStorage fs;
 	try {
-		if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML))
+		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
 			return {Error::BadInput, path + ": not a readable YAML file"};
 	} catch (const cv::Exception &e) {
 		return {Error::BadInput, path + ": " + e.msg};
@@ -530,8 +540,12 @@ Status load_faults(const std::string &path, FaultConfig &out)
 	Reader rd;
 	rd.file = path;
 	FaultConfig f;
-	cv::FileNode n = fs.root()["faults"];
-	read_faults(rd, n.empty() ? fs.root() : n, f);
+	try {
+		cv::FileNode n = fs.root()["faults"];
+		read_faults(rd, n.empty() ? fs.root() : n, f);
+	} catch (const cv::Exception &e) {
+		return {Error::BadInput, path + ": malformed fault file: " + e.msg};
+	}
 	if (!rd.err)
 		return rd.err;
 	out = f;

@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "fringe/fringe.h"
+#include "fuzz_check.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -29,7 +30,7 @@ static void *xmalloc(size_t n)
 {
 	void *p = malloc(n ? n : 1);
 	if (!p)
-		abort();
+		FUZZ_FAIL("if (!p)");
 	return p;
 }
 
@@ -76,9 +77,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		void *pw = xmalloc(pws);
 		r = fringe_estimate_period(&img, (uint32_t)i, pw, pws, &period_q16);
 		if (r != 0 && r != FRINGE_ERR_NOFRINGE && r != FRINGE_ERR_FORMAT)
-			abort();
+			FUZZ_FAIL("if (r != 0 && r != FRINGE_ERR_NOFRINGE && r != FRINGE_ERR_FORMAT)");
 		if (r == 0 && (period_q16 >> 16) > len)
-			abort(); /* a period longer than the line cannot have been measured */
+			FUZZ_FAIL("a period longer than the line cannot have been measured");
 		free(pw);
 	}
 
@@ -136,22 +137,22 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	if (r >= 0) {
 		int32_t r2 = fringe_decode_lines(&dec, &img, split, dec.lines, work, ws, &out);
 		if (r2 < 0 || (uint64_t)r + (uint64_t)r2 > npx)
-			abort();
+			FUZZ_FAIL("if (r2 < 0 || (uint64_t)r + (uint64_t)r2 > npx)");
 		/* Invariants of the planes: valid pixels carry a phase, invalid ones none. */
 		for (i = 0; i < npx; i++) {
 			if ((out.flags[i] & FRINGE_PX_VALID) && out.phase_q16[i] == FRINGE_PHASE_INVALID)
-				abort();
+				FUZZ_FAIL("if ((out.flags[i] & FRINGE_PX_VALID) && out.phase_q16[i] == FRINGE_PHA");
 			if (!(out.flags[i] & FRINGE_PX_VALID) && out.phase_q16[i] != FRINGE_PHASE_INVALID)
-				abort();
+				FUZZ_FAIL("if (!(out.flags[i] & FRINGE_PX_VALID) && out.phase_q16[i] != FRINGE_PH");
 			if (cfg.mode == FRINGE_MODE_GREY && (out.flags[i] & FRINGE_PX_VALID) && out.phase_q16[i] >= 65536u)
-				abort();
+				FUZZ_FAIL("if (cfg.mode == FRINGE_MODE_GREY && (out.flags[i] & FRINGE_PX_VALID) &");
 		}
 	} else if (r != FRINGE_ERR_FORMAT) {
-		abort(); /* sizes and workspace are right: only the format may be refused */
+		FUZZ_FAIL("sizes and workspace are right: only the format may be refused");
 	}
 	/* A workspace one byte short must be refused, never overrun. */
 	if (ws > 8 && fringe_decode_lines(&dec, &img, 0, dec.lines, work, ws - 1, &out) >= 0)
-		abort();
+		FUZZ_FAIL("if (ws > 8 && fringe_decode_lines(&dec, &img, 0, dec.lines, work, ws -");
 	free(work);
 	free(out.phase_q16);
 	free(out.flags);

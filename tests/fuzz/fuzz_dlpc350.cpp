@@ -12,6 +12,8 @@
 
 #include "devices/dlpc350_protocol.hpp"
 
+#include "fuzz/fuzz_check.h"
+
 using namespace fringe;
 using namespace fringe::dlpc350;
 
@@ -36,15 +38,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		fed++;
 		if (!s) {
 			if (s.code() != Error::Device)
-				abort();
+				FUZZ_FAIL("if (s.code() != Error::Device)");
 			break;
 		}
 	}
 	if (p.done()) {
 		if (p.flags() & kFlagNack)
-			abort();
+			FUZZ_FAIL("if (p.flags() & kFlagNack)");
 		if (read && !(p.flags() & kFlagRead))
-			abort();
+			FUZZ_FAIL("if (read && !(p.flags() & kFlagRead))");
 		VersionInfo v;
 		Status s = parse_version(p.data(), v);
 		if (s)
@@ -56,7 +58,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		// Feeding a finished reply is refused.
 		uint8_t extra[kPacketSize] = {};
 		if (p.feed(extra, sizeof extra).code() != Error::Internal)
-			abort();
+			FUZZ_FAIL("if (p.feed(extra, sizeof extra).code() != Error::Internal)");
 	}
 	// The encoder on the same bytes as a payload.
 	std::vector<Packet> out;
@@ -67,12 +69,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		for (size_t k = 0; k < out.size(); k++)
 			total += k == 0 ? kPacketSize - kHeaderSize - 2 : kPacketSize;
 		if (total < n || out.empty())
-			abort();
+			FUZZ_FAIL("if (total < n || out.empty())");
 		// The header's length covers the command bytes and the data.
 		if ((size_t(out[0][2]) | size_t(out[0][3]) << 8) != n + 2)
-			abort();
+			FUZZ_FAIL("if ((size_t(out[0][2]) | size_t(out[0][3]) << 8) != n + 2)");
 	} else if (n + kHeaderSize + 2 <= kMaxMessage) {
-		abort(); // a message that fits must be encoded
+		FUZZ_FAIL("a message that fits must be encoded");
 	}
 	(void)fed;
 	return 0;

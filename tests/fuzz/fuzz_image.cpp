@@ -11,6 +11,8 @@
 #include "io/height_image.hpp"
 #include "io/image_file.hpp"
 
+#include "fuzz/fuzz_check.h"
+
 using namespace fringe;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -23,24 +25,24 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	cv::Mat bgr;
 	Status s = read_frame(path, bgr);
 	if (!allowed(s))
-		abort();
+		FUZZ_FAIL("if (!allowed(s))");
 	if (s && (bgr.empty() || bgr.type() != CV_8UC3))
-		abort();
+		FUZZ_FAIL("if (s && (bgr.empty() || bgr.type() != CV_8UC3))");
 	cv::Mat h;
 	HeightPngInfo info;
 	s = read_height_png(path, h, &info);
 	if (!allowed(s))
-		abort();
+		FUZZ_FAIL("if (!allowed(s))");
 	if (s && (h.type() != CV_32FC1 || !(info.scale_mm > 0)))
-		abort();
+		FUZZ_FAIL("if (s && (h.type() != CV_32FC1 || !(info.scale_mm > 0)))");
 	s = read_height_image(path, h);
 	if (!allowed(s))
-		abort();
+		FUZZ_FAIL("if (!allowed(s))");
 	if (s && h.type() != CV_32FC1)
-		abort();
+		FUZZ_FAIL("if (s && h.type() != CV_32FC1)");
 	std::map<std::string, std::string> text;
 	s = png_read_text(std::string(reinterpret_cast<const char *>(data + 1), size - 1), text);
 	if (!allowed(s))
-		abort();
+		FUZZ_FAIL("if (!allowed(s))");
 	return 0;
 }

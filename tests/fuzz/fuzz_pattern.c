@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "fringe/fringe.h"
+#include "fuzz_check.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -43,16 +44,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		uint32_t want = 1u + ((uint32_t)data[13] | (uint32_t)data[14] << 8);
 		seq = malloc(want);
 		if (!seq)
-			abort();
+			FUZZ_FAIL("if (!seq)");
 		r = fringe_debruijn_generate(&db, seq, want);
 		if (r >= 0) {
 			if ((uint32_t)r != want || want > (uint32_t)max_len)
-				abort();
+				FUZZ_FAIL("if ((uint32_t)r != want || want > (uint32_t)max_len)");
 			for (i = 0; i < want; i++)
 				if (seq[i] >= db.k || (db.no_repeat && i && seq[i] == seq[i - 1]))
-					abort();
+					FUZZ_FAIL("if (seq[i] >= db.k || (db.no_repeat && i && seq[i] == seq[i - 1]))");
 		} else if (want <= (uint32_t)max_len) {
-			abort(); /* a length within the maximum must be generated */
+			FUZZ_FAIL("a length within the maximum must be generated");
 		}
 		free(seq);
 	}
@@ -87,9 +88,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	cfg.period_q16 = 16u << 16;
 	{
 		int d = fringe_decoder_init(&dec, &cfg);
-		/* The decoder accepts exactly the patterns the check accepts. */
-		if ((r == 0) != (d == 0))
-			abort();
+		/* The decoder refuses every pattern the check refuses; of those the
+		 * check accepts it may refuse only colours it cannot tell apart. */
+		if (r != 0 && d == 0)
+			FUZZ_FAIL("decoder accepted a pattern that fails its check");
+		if (r == 0 && d != 0 && d != FRINGE_ERR_INVAL)
+			FUZZ_FAIL("decoder refused a checked pattern for another reason than its colours");
 	}
 	if (r != 0)
 		return 0;
@@ -98,13 +102,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		uint8_t *profile = malloc(3u * len), *row = malloc(3u * pat.width);
 		uint32_t y;
 		if (!profile || !row)
-			abort();
+			FUZZ_FAIL("if (!profile || !row)");
 		if (fringe_pattern_profile(&pat, profile, len) != 0)
-			abort();
+			FUZZ_FAIL("if (fringe_pattern_profile(&pat, profile, len) != 0)");
 		for (y = 0; y < pat.height && y < 4; y++)
 			if (fringe_pattern_render_row(&pat, NULL, y, row) != 0 ||
 			    fringe_pattern_render_row(&pat, profile, pat.height - 1u - y, row) != 0)
-				abort();
+				FUZZ_FAIL("fringe_pattern_render_row(&pat, profile, pat.height - 1u - y, row) != ");
 		free(profile);
 		free(row);
 	}

@@ -8,6 +8,8 @@
 #include "fuzz_common.hpp"
 #include "io/pattern_file.hpp"
 
+#include "fuzz/fuzz_check.h"
+
 using namespace fringe;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -17,15 +19,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	Status s = load_pattern(path, pat);
 	if (!s) {
 		if (s.code() != Error::BadInput)
-			abort();
+			FUZZ_FAIL("if (s.code() != Error::BadInput)");
 		return 0;
 	}
 	if (fringe_pattern_check(&pat) != 0)
-		abort();
+		FUZZ_FAIL("if (fringe_pattern_check(&pat) != 0)");
 	if (uint64_t(pat.width) * pat.height <= (1u << 20)) {
 		RgbImage img;
 		if (!render_pattern(pat, nullptr, img))
-			abort();
+			FUZZ_FAIL("if (!render_pattern(pat, nullptr, img))");
 	}
 	return 0;
 }

@@ -13,6 +13,8 @@
 #include "fuzz_common.hpp"
 #include "platform/sim/scene.hpp"
 
+#include "fuzz/fuzz_check.h"
+
 using namespace fringe;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -31,15 +33,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	sim::Scene sc;
 	Status s = sim::load_scene(path, sc);
 	if (!s && s.code() != Error::BadInput && s.code() != Error::NotFound)
-		abort();
+		FUZZ_FAIL("if (!s && s.code() != Error::BadInput && s.code() != Error::NotFound)");
 	if (s) {
 		// A loaded scene is usable: sizes positive, finite intrinsics.
 		if (sc.camera.width == 0 || sc.camera.height == 0 || sc.projector.width == 0 || sc.projector.height == 0)
-			abort();
+			FUZZ_FAIL("if (sc.camera.width == 0 || sc.camera.height == 0 || sc.projector.widt");
 	}
 	sim::FaultConfig f;
 	s = sim::load_faults(path, f);
 	if (!s && s.code() != Error::BadInput && s.code() != Error::NotFound)
-		abort();
+		FUZZ_FAIL("if (!s && s.code() != Error::BadInput && s.code() != Error::NotFound)");
 	return 0;
 }

@@ -9,6 +9,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/pattern_file.hpp"
+#include "io/yaml_guard.hpp"
 
 namespace fringe::calib {
 
@@ -401,12 +402,13 @@ bool all_finite(const cv::Mat &m)
 
 Status load(const std::string &path, Calibration &cal, uint32_t ew, uint32_t eh)
 {
-	std::ifstream f(path, std::ios::binary);
-	if (!f)
+	std::string text;
+	Status s = read_yaml_file(path, text);
+	if (s.code() == Error::NotFound)
 		return {Error::NotFound, "calibration: cannot open " + path};
-	std::stringstream ss;
-	ss << f.rdbuf();
-	return load_from_string(ss.str(), cal, ew, eh).context(path);
+	if (!s)
+		return bad(s.message());
+	return load_from_string(text, cal, ew, eh).context(path);
 }
 
 Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, uint32_t eh)
@@ -419,6 +421,11 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		    text.compare(e + 1 - tail.size(), tail.size(), tail) != 0)
 			return bad("the file is truncated (" + std::to_string(text.size()) +
 				   " bytes, its end marker is missing)");
+	}
+	{
+		Status g = check_yaml_text(text, "the file");
+		if (!g)
+			return bad(g.message());
 	}
 	Calibration c;
 	std::string checksum;

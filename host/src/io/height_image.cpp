@@ -108,6 +108,21 @@ Status png_read_text(const std::string &png, std::map<std::string, std::string> 
 	});
 }
 
+Status png_check(const std::string &png)
+{
+	Status s = png_chunks(png, [](const std::string &, size_t, size_t) {});
+	if (!s)
+		return s;
+	if (png.size() < 33 || png.compare(12, 4, "IHDR") != 0 || get_be32(png, 8) != 13)
+		return {Error::BadInput, "PNG without its IHDR header first"};
+	const uint64_t w = get_be32(png, 16), h = get_be32(png, 20);
+	if (w == 0 || h == 0 || w * h > kMaxImagePixels)
+		return {Error::BadInput, "PNG of " + std::to_string(w) + " x " + std::to_string(h) +
+						 " pixels is empty or larger than any frame (at most " +
+						 std::to_string(kMaxImagePixels) + ")"};
+	return Status::ok();
+}
+
 static std::string fmt_g(double v)
 {
 	char b[40];
@@ -221,7 +236,9 @@ Status read_height_png(const std::string &path, cv::Mat &height_mm, HeightPngInf
 	if (!s)
 		return s;
 	std::map<std::string, std::string> text;
-	s = png_read_text(png, text);
+	s = png_check(png);
+	if (s)
+		s = png_read_text(png, text);
 	if (!s)
 		return s.context(path);
 	double scale = 0, offset = 0;

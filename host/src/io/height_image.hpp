@@ -69,5 +69,12 @@ uint32_t png_crc32(const uint8_t *data, size_t n, uint32_t crc = 0);
 Status png_add_text(std::string &png, const std::map<std::string, std::string> &text);
 // Every tEXt chunk of a PNG; checks every chunk's CRC.
 Status png_read_text(const std::string &png, std::map<std::string, std::string> &text);
+// Largest image (pixels) the readers decode: 64 Mpx, beyond any camera frame.
+constexpr uint64_t kMaxImagePixels = uint64_t(1) << 26;
+// Checks a PNG before it is decoded: every chunk inside the file with its CRC,
+// IHDR first, ending at IEND, and a size of 1..kMaxImagePixels pixels (libpng
+// otherwise allocates what a chunk length or the header announces, GBs for a
+// few bytes of input). Error::BadInput naming the problem.
+Status png_check(const std::string &png);
 
 } // namespace fringe

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "io/atomic_file.hpp"
+#include "io/yaml_guard.hpp"
 
 namespace fringe {
 
@@ -47,13 +48,21 @@ Status save_pattern(const std::string &path, const fringe_pattern &pat)
 	});
 }
 
-Status load_pattern(const std::string &path, fringe_pattern &pat)
+namespace {
+
+Status load_pattern_nodes(const std::string &path, fringe_pattern &pat)
 {
 	auto bad = [&](const std::string &what) { return Status(Error::BadInput, path + ": " + what); };
+	std::string text;
+	Status s = read_yaml_file(path, text, size_t(1) << 20);
+	if (s.code() == Error::NotFound)
+		return {Error::NotFound, "cannot open pattern file " + path};
+	if (!s)
+		return s;
 	cv::FileStorage fs;
 	try {
-		if (!fs.open(path, cv::FileStorage::READ))
-			return {Error::NotFound, "cannot open pattern file " + path};
+		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
+			return bad("not a pattern description (unreadable YAML)");
 	} catch (const cv::Exception &) {
 		return bad("not a pattern description (unreadable YAML)");
 	}
@@ -121,6 +130,17 @@ Status load_pattern(const std::string &path, fringe_pattern &pat)
 	if (r < 0)
 		return bad(std::string("inconsistent pattern: ") + fringe_strerror(r));
 	return Status::ok();
+}
+
+} // namespace
+
+Status load_pattern(const std::string &path, fringe_pattern &pat)
+{
+	try {
+		return load_pattern_nodes(path, pat);
+	} catch (const cv::Exception &e) { // a node of another type than its key needs (e.g. a list as the root)
+		return {Error::BadInput, path + ": not a pattern description (" + e.msg + ")"};
+	}
 }
 
 Status render_pattern(const fringe_pattern &pat, const uint8_t *profile, RgbImage &out)

@@ -1,0 +1,90 @@
+#include "io/yaml_guard.hpp"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "io/image_file.hpp"
+
+namespace fringe {
+
+namespace {
+
+bool is_b64(char c)
+{
+	return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '+' || c == '/' ||
+	       c == '=';
+}
+
+size_t line_end(const std::string &t, size_t from)
+{
+	size_t e = t.find('\n', from);
+	return e == std::string::npos ? t.size() : e;
+}
+
+} // namespace
+
+Status check_yaml_text(const std::string &text, const std::string &what)
+{
+	static const std::string tag = "!!binary";
+	for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + tag.size())) {
+		size_t line_no = 1;
+		for (size_t i = 0; i < at; i++)
+			line_no += text[i] == '\n';
+		auto bad = [&](const char *why) {
+			return Status(Error::BadInput, what + ": line " + std::to_string(line_no) + ": !!binary " + why);
+		};
+		// Indentation of the line holding the tag.
+		size_t ls = text.rfind('\n', at);
+		ls = ls == std::string::npos ? 0 : ls + 1;
+		size_t indent = 0;
+		while (ls + indent < at && text[ls + indent] == ' ')
+			indent++;
+		// The rest of the line: "|" and nothing else.
+		size_t e = line_end(text, at);
+		std::string rest = text.substr(at + tag.size(), e - at - tag.size());
+		size_t p = rest.find_first_not_of(" \t\r");
+		if (p == std::string::npos || rest[p] != '|' || rest.find_first_not_of(" \t\r", p + 1) != std::string::npos)
+			return bad("must be a block (\"!!binary |\" and the data on the lines below)");
+		// The block: lines indented deeper, base64 characters only.
+		size_t lines = 0;
+		size_t pos = e + 1;
+		while (pos < text.size()) {
+			size_t le = line_end(text, pos);
+			size_t ind = 0;
+			while (pos + ind < le && text[pos + ind] == ' ')
+				ind++;
+			if (pos + ind == le || (pos + ind + 1 == le && text[le - 1] == '\r'))
+				break; // an empty line ends the block
+			if (ind <= indent)
+				break; // dedent: the next key
+			for (size_t i = pos + ind; i < le; i++)
+				if (!is_b64(text[i]) && !(text[i] == '\r' && i + 1 == le))
+					return bad("data holds a character that is not base64");
+			lines++;
+			pos = le + 1;
+		}
+		if (lines == 0)
+			return bad("block is empty");
+	}
+	return Status::ok();
+}
+
+Status read_yaml_file(const std::string &path, std::string &text, size_t max_bytes)
+{
+	struct stat st;
+	if (stat(path.c_str(), &st) != 0)
+		return {errno == ENOENT || errno == ENOTDIR ? Error::NotFound : Error::BadInput,
+			"cannot open " + path + ": " + std::strerror(errno)};
+	if (!S_ISREG(st.st_mode))
+		return {Error::BadInput, path + ": not a regular file"};
+	if (size_t(st.st_size) > max_bytes)
+		return {Error::BadInput, path + ": " + std::to_string(st.st_size) + " bytes is too large for this file"};
+	Status s = read_file_bytes(path, text);
+	if (!s)
+		return s;
+	return check_yaml_text(text, path);
+}
+
+} // namespace fringe
