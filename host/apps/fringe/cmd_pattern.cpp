@@ -69,6 +69,8 @@ Status run(const Args &a)
 		return {Error::Usage, std::string("pattern: ") + fringe_strerror(r) +
 					      (r == FRINGE_ERR_RANGE ? " (more fringes than the sequence can address: "
 								       "raise --k or --n, or lengthen --period)"
+							 : r == FRINGE_ERR_INVAL ? " (--period longer than the image's coding "
+										   "direction, or --v-lo not below --v-hi)"
 								     : "")};
 	RgbImage img;
 	if (!(s = render_pattern(*pat, nullptr, img)) || !(s = ensure_dir(dir)))

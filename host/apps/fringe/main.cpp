@@ -2,6 +2,7 @@
 // Status into a message on stderr and an exit code (README.md "Exit codes").
 // Exceptions stop here and nowhere else.
 #include <algorithm>
+#include <csignal>
 #include <exception>
 #include <iostream>
 
@@ -30,6 +31,10 @@ static void usage()
 
 int main(int argc, char **argv)
 {
+	// A file-size limit (ulimit -f) or a full quota must fail the write with
+	// EFBIG (Error::Output, temporary file removed), not kill the process
+	// with SIGXFSZ and leave a partial temporary file behind.
+	std::signal(SIGXFSZ, SIG_IGN);
 	cli::Args args;
 	Status s = cli::parse(argc, argv, args);
 	if (!s) {

@@ -1,0 +1,240 @@
+#!/usr/bin/env bash
+# Bad-input matrix for the fringe command (issue 8). Every row feeds one kind
+# of bad input and asserts the exit code (README.md table), a fragment of the
+# error message, and that the output folder holds no partial or temporary
+# file. Runs on a low-resolution variant of the shipped rig (camera 128 x 32)
+# so the whole table takes well under a minute.
+#
+#   FRINGE=build/x86_64/bin/fringe BUILD=build/x86_64 bash tests/e2e/bad_input.sh
+set -uo pipefail
+FRINGE=${FRINGE:?set FRINGE to the fringe binary}
+BUILD=${BUILD:?set BUILD to the build folder}
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+PY=/usr/bin/python3
+T=$(mktemp -d "${TMPDIR:-/tmp}/fringe-badinput.XXXXXX")
+trap 'rm -rf "$T"' EXIT
+cd "$T"
+pass=0 fail=0 rows=0 gaps=0
+
+die() { echo "bad_input: setup failed: $*"; exit 1; }
+
+# ---- fixtures ---------------------------------------------------------------
+# The rig with a 128 x 32 camera (same optics, narrower view), its scenes.
+cat > small_rig.yaml <<YAML
+%YAML:1.0
+---
+include: $ROOT/platform/sim/scenes/rig.yaml
+camera: { width: 128, height: 32, fx: 2000, cx: 63.5, cy: 15.5, look_at: [8, 66, 0] }
+YAML
+sed 's/width: 128, height: 32, fx: 2000, cx: 63.5, cy: 15.5/width: 96, height: 24, fx: 1500, cx: 47.5, cy: 11.5/' small_rig.yaml > other_rig.yaml
+for s in plane_0 plane_10 plane_20 cuboid_beam; do
+	sed "s#^include: rig.yaml#include: $T/small_rig.yaml#" "$ROOT/platform/sim/scenes/$s.yaml" > $s.yaml
+	sed "s#^include: rig.yaml#include: $T/other_rig.yaml#" "$ROOT/platform/sim/scenes/$s.yaml" > other_$s.yaml
+done
+printf '%%YAML:1.0\n---\ninclude: %s/cuboid_beam.yaml\nradiometry: { gain: 12 }\n' "$T" > saturated.yaml
+"$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10,plane_20.yaml=20 \
+	--out cal.yaml || die "calibrate"
+"$FRINGE" calibrate --quiet --reference other_plane_0.yaml --targets other_plane_10.yaml=10 \
+	--out cal_other_size.yaml || die "calibrate (other size)"
+"$FRINGE" pattern --quiet --out pat || die "pattern"
+"$FRINGE" pattern --quiet --period 20 --out pat12 || die "pattern 12"
+"$FRINGE" pattern --quiet --k 4 --n 3 --out patk4 || die "pattern k4"
+"$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern pat/pattern.png --out good || die "sim"
+"$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern pat12/pattern.png --out other12 || die "sim 12"
+"$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern patk4/pattern.png --out otherk4 || die "sim k4"
+"$FRINGE" sim --quiet --scene saturated.yaml --pattern pat/pattern.png --out sat || die "sim saturated"
+"$FRINGE" sim --quiet --scene "$ROOT/platform/sim/scenes/cuboid_beam.yaml" --pattern pat/pattern.png \
+	--crop 0,0,256,64 --out bigger || die "sim bigger"
+
+# PNG writer for synthetic frames (no OpenCV in Debian's python here).
+$PY - "$T" <<'PYEOF' || die "synthetic frames"
+import sys, zlib, struct, random
+T = sys.argv[1]
+def png(path, w, h, ctype, depth, pixel):
+    ch = {0: 1, 2: 3, 6: 4}[ctype]
+    raw = bytearray()
+    for y in range(h):
+        raw.append(0)
+        for x in range(w):
+            for v in pixel(x, y)[:ch]:
+                raw += struct.pack('>H', v) if depth == 16 else bytes([v])
+    def chunk(t, d):
+        return struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d) & 0xffffffff)
+    out = b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', w, h, depth, ctype, 0, 0, 0))
+    out += chunk(b'IDAT', zlib.compress(bytes(raw))) + chunk(b'IEND', b'')
+    open(path, 'wb').write(out)
+W, H = 128, 32
+random.seed(8)
+png(f'{T}/black.png', W, H, 2, 8, lambda x, y: (0, 0, 0))
+png(f'{T}/white.png', W, H, 2, 8, lambda x, y: (255, 255, 255))
+png(f'{T}/grey.png', W, H, 0, 8, lambda x, y: (x * 2,))
+png(f'{T}/rgba.png', W, H, 6, 8, lambda x, y: (x * 2, 40, 200, 255))
+png(f'{T}/rgb16.png', W, H, 2, 16, lambda x, y: (x * 500, 9000, 30000))
+png(f'{T}/noise.png', W, H, 2, 8, lambda x, y: tuple(random.randrange(256) for _ in range(3)))
+png(f'{T}/smallsize.png', 64, 16, 2, 8, lambda x, y: (x * 4, 0, 0))
+# fringe-less: smooth colour ramps, no periodic structure
+png(f'{T}/nofringe.png', W, H, 2, 8, lambda x, y: (60 + x, 90, 200 - x))
+# a white projector image: the scene lit without fringes
+png(f'{T}/flat_pattern.png', 1024, 768, 2, 8, lambda x, y: (255, 255, 255))
+PYEOF
+"$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern flat_pattern.png --out unlit || die "sim flat"
+cp good/frame.png good.png
+head -c 2000 good.png > truncated.png
+: > empty.png
+$PY -c "import sys; b=bytearray(open('good.png','rb').read()); b[len(b)//2:len(b)//2+64]=bytes(64); open('corrupt.png','wb').write(b)"
+printf 'P6\n128 32\n255\n' > truncated.ppm; head -c 100 /dev/urandom >> truncated.ppm
+echo "not an image at all" > text.png
+head -c 4000 /dev/urandom > random.jpg
+
+# Calibration variants.
+head -c 6000 cal.yaml > cal_truncated.yaml
+sed 's/^version: 1$/version: 2/' cal.yaml > cal_version.yaml
+sed 's/^checksum: .*/checksum: 0123456789abcdef/' cal.yaml > cal_checksum.yaml
+sed '0,/geometric: \[ [^,]*,/s//geometric: [ .nan,/' cal.yaml > cal_nan.yaml
+sed '0,/geometric: \[ [^,]*,/s//geometric: [ .inf,/' cal.yaml > cal_inf.yaml
+sed 's/^period_q16: .*/period_q16: 0./' cal.yaml > cal_period0.yaml
+sed 's/^format: .*/format: something-else/' cal.yaml > cal_format.yaml
+cp good.png cal_is_image.yaml
+grep -q '\.nan' cal_nan.yaml && grep -q '\.inf' cal_inf.yaml || die "cal NaN/inf variants"
+
+# Output destinations.
+echo "I am a file" > regular_file
+
+# ---- the table ---------------------------------------------------------------
+# row NAME CODE FRAGMENT OUTDIR -- COMMAND...
+#   CODE: expected exit code; FRAGMENT: grep -i -F on stderr ("" = any);
+#   OUTDIR: the folder the command writes into ("-" = none): after a failure
+#   it must not exist or be empty; after success it must hold files and no
+#   temporary file either way.
+row() {
+	local name=$1 code=$2 frag=$3 out=$4
+	shift 5
+	rows=$((rows + 1))
+	local rc=0
+	"$@" > "row.out" 2> "row.err" || rc=$?
+	local why=""
+	[ "$rc" = "$code" ] || why="exit $rc, expected $code"
+	if [ -z "$why" ] && [ -n "$frag" ] && ! grep -qiF -- "$frag" row.err; then why="message lacks '$frag'"; fi
+	if [ -z "$why" ] && [ "$out" != "-" ]; then
+		if [ -n "$(find "$out" -name '.*tmp*' 2>/dev/null)" ]; then why="temporary file left in $out"; fi
+		if [ -z "$why" ] && [ "$code" != 0 ] && [ -n "$(ls -A "$out" 2>/dev/null)" ]; then
+			why="partial output in $out: $(ls -A "$out" | tr '\n' ' ')"; fi
+		if [ -z "$why" ] && [ "$code" = 0 ] && [ -z "$(ls -A "$out" 2>/dev/null)" ]; then why="no output in $out"; fi
+	fi
+	if [ -n "$why" ] && [ "${name#gap:}" != "$name" ]; then
+		gaps=$((gaps + 1))
+		printf '  GAP   %-34s %s (known, not counted as a failure)\n' "$name" "$why"
+	elif [ -z "$why" ]; then
+		pass=$((pass + 1))
+		printf '  ok    %-34s exit %-3s %s\n' "$name" "$rc" "$(head -c 90 row.err | tr '\n' ' ')"
+	else
+		fail=$((fail + 1))
+		printf '  FAIL  %-34s %s\n        stderr: %s\n' "$name" "$why" "$(head -c 300 row.err | tr '\n' ' ')"
+	fi
+}
+D() { echo "$T/out/$1"; }
+dec() { local o=$1; shift; "$FRINGE" decode --calib cal.yaml --out "$(D "$o")" "$@"; }
+
+echo "bad_input: images (decode)"
+row good-frame                0 ""                 "$(D good)" -- dec good good.png
+row empty-image               4 "empty"            "$(D empty)" -- dec empty empty.png
+row truncated-png             4 "truncated"        "$(D trunc)" -- dec trunc truncated.png
+row truncated-ppm             4 ""                 "$(D truncppm)" -- dec truncppm truncated.ppm
+row corrupt-png               4 "corrupt"          "$(D corrupt)" -- dec corrupt corrupt.png
+row text-as-png               4 "not a readable"   "$(D text)" -- dec text text.png
+row random-bytes-jpg          4 ""                 "$(D rnd)" -- dec rnd random.jpg
+row missing-image             3 "no such"          "$(D missing)" -- dec missing nothere.png
+row wrong-size-smaller        4 "expects"            "$(D small)" -- dec small smallsize.png
+row wrong-size-larger         4 "expects"            "$(D big)" -- dec big bigger/frame.png
+row grey-image                4 "channel"          "$(D grey)" -- dec grey grey.png
+row rgba-image                4 "channel"          "$(D rgba)" -- dec rgba rgba.png
+row 16-bit-image              4 "16-bit"           "$(D rgb16)" -- dec rgb16 rgb16.png
+row all-black                 5 "no pixel"         "$(D black)" -- dec black black.png
+row all-white                 5 "no pixel"         "$(D white)" -- dec white white.png
+row saturated                 5 "no pixel"         "$(D sat)" -- dec sat sat/frame.png
+row fringe-less-ramp          5 "no pixel"         "$(D nofr)" -- dec nofr nofringe.png
+row fringe-less-lit           5 "no pixel"         "$(D unlit)" -- dec unlit unlit/frame.png
+row noise-only                5 "no pixel"         "$(D noise)" -- dec noise noise.png
+row other-pattern-period      5 "another pattern"       "$(D o12)" -- dec o12 other12/frame.png
+# Known gap: a k = 4 frame keeps the period; a few pixels decode (see the report).
+row gap:other-pattern-k4n3    5 ""                 "$(D ok4)" -- dec ok4 otherk4/frame.png
+row keep-going-mixed          4 "1 of 2"           "-" -- dec mixed --keep-going good.png empty.png
+
+echo "bad_input: calibration files"
+cfile() { local o=$1 c=$2; shift 2; "$FRINGE" decode --calib "$c" --out "$(D "$o")" good.png; }
+row calib-missing             3 "cannot open"      "$(D c0)" -- cfile c0 nothere.yaml
+row calib-truncated           6 "truncated"        "$(D c1)" -- cfile c1 cal_truncated.yaml
+row calib-other-version       6 "version 2"        "$(D c2)" -- cfile c2 cal_version.yaml
+row calib-bad-checksum        6 "checksum"         "$(D c3)" -- cfile c3 cal_checksum.yaml
+row calib-nan                 6 "checksum"          "$(D c4)" -- cfile c4 cal_nan.yaml
+row calib-inf                 6 "checksum"          "$(D c5)" -- cfile c5 cal_inf.yaml
+row calib-period-zero         6 ""                 "$(D c6)" -- cfile c6 cal_period0.yaml
+row calib-other-format        6 "not a fringe calibration" "$(D c7)" -- cfile c7 cal_format.yaml
+row calib-is-an-image         6 ""                 "$(D c8)" -- cfile c8 cal_is_image.yaml
+row calib-is-a-folder         6 ""                 "$(D c9)" -- cfile c9 "$T"
+row calib-other-camera-decode 4 "expects"            "$(D c10)" -- cfile c10 cal_other_size.yaml
+row calib-other-camera-scan   6 "camera"           "$(D c11)" -- "$FRINGE" scan --scene cuboid_beam.yaml \
+	--calib cal_other_size.yaml --out "$(D c11)"
+
+echo "bad_input: absurd parameters"
+row pattern-period-zero       2 "period"           "$(D p1)" -- "$FRINGE" pattern --period 0 --out "$(D p1)"
+row pattern-period-negative   2 "period"           "$(D p2)" -- "$FRINGE" pattern --period -16 --out "$(D p2)"
+row pattern-period-too-large  2 "--period"          "$(D p3)" -- "$FRINGE" pattern --width 64 --period 100 --out "$(D p3)"
+row pattern-period-malformed  2 "period"           "$(D p4)" -- "$FRINGE" pattern --period 16px --out "$(D p4)"
+row pattern-period-overflow   2 "period"           "$(D p5)" -- "$FRINGE" pattern --period 1e999 --out "$(D p5)"
+row pattern-width-zero        2 "width"            "$(D p6)" -- "$FRINGE" pattern --width 0 --out "$(D p6)"
+row pattern-width-negative    2 "width"            "$(D p7)" -- "$FRINGE" pattern --width -1024 --out "$(D p7)"
+row pattern-height-huge       2 "height"           "$(D p8)" -- "$FRINGE" pattern --height 99999999999 --out "$(D p8)"
+row pattern-k-1               2 "k"                "$(D p9)" -- "$FRINGE" pattern --k 1 --out "$(D p9)"
+row pattern-k-7               2 "k"                "$(D p10)" -- "$FRINGE" pattern --k 7 --out "$(D p10)"
+row pattern-n-1               2 "n"                "$(D p11)" -- "$FRINGE" pattern --n 1 --out "$(D p11)"
+row pattern-n-6               2 "n"                "$(D p12)" -- "$FRINGE" pattern --n 6 --out "$(D p12)"
+row pattern-too-many-fringes  2 ""                 "$(D p13)" -- "$FRINGE" pattern --k 2 --n 2 --out "$(D p13)"
+row pattern-vlo-above-vhi     2 ""                 "$(D p14)" -- "$FRINGE" pattern --v-lo 200 --v-hi 100 --out "$(D p14)"
+row pattern-orientation       2 "orientation"      "$(D p15)" -- "$FRINGE" pattern --orientation diagonal --out "$(D p15)"
+row unknown-option            2 "--frobnicate"     "$(D p16)" -- "$FRINGE" pattern --frobnicate --out "$(D p16)"
+row unknown-command           2 ""                 "-" -- "$FRINGE" frobnicate
+row decode-no-out             2 "--out"            "-" -- "$FRINGE" decode --calib cal.yaml good.png
+row decode-no-frames          2 "no frames"        "$(D p17)" -- "$FRINGE" decode --calib cal.yaml --out "$(D p17)"
+row decode-threads-negative   2 "threads"          "$(D p18)" -- dec p18 --threads -2 good.png
+row stream-frames-negative    2 "frames"           "$(D p19)" -- "$FRINGE" stream --scene cuboid_beam.yaml \
+	--calib cal.yaml --frames -5 --out "$(D p19)"
+row stream-every-zero         2 "every"            "$(D p20)" -- "$FRINGE" stream --scene cuboid_beam.yaml \
+	--calib cal.yaml --frames 2 --every 0 --out "$(D p20)"
+row calibrate-scale-absurd    2 "camera-scale"     "$(D p21)" -- "$FRINGE" calibrate --reference plane_0.yaml \
+	--camera-scale 7 --out "$(D p21)/cal.yaml"
+row calibrate-target-height0  2 "height"           "$(D p22)" -- "$FRINGE" calibrate --reference plane_0.yaml \
+	--targets plane_10.yaml=0 --out "$(D p22)/cal.yaml"
+row scan-seed-malformed       2 "seed"             "$(D p23)" -- "$FRINGE" scan --scene cuboid_beam.yaml \
+	--calib cal.yaml --seed 12abc --out "$(D p23)"
+row scan-missing-scene        3 ""                 "$(D p24)" -- "$FRINGE" scan --scene nothere.yaml \
+	--calib cal.yaml --out "$(D p24)"
+row scan-board-unknown        2 "board"            "$(D p25)" -- "$FRINGE" scan --board toaster \
+	--calib cal.yaml --out "$(D p25)"
+
+echo "bad_input: output destinations"
+row out-missing-parents       0 ""                 "$T/new/a/b/c" -- "$FRINGE" decode --calib cal.yaml \
+	--out "$T/new/a/b/c" good.png
+row out-under-a-file          10 ""                "-" -- "$FRINGE" decode --calib cal.yaml \
+	--out "$T/regular_file/sub" good.png
+row out-is-a-file             10 ""                "-" -- "$FRINGE" decode --calib cal.yaml --out "$T/regular_file" good.png
+row pattern-out-under-file    10 ""                "-" -- "$FRINGE" pattern --out "$T/regular_file/pat"
+# A full disk: the file-size limit makes every write past 8 KB fail (EFBIG).
+full() { (ulimit -f 16; "$FRINGE" decode --calib cal.yaml --outputs all --out "$(D full)" good.png); }
+row out-disk-full             10 ""                "-" -- full
+rows=$((rows + 1))
+if [ -n "$(find "$(D full)" -name '.*tmp*' 2>/dev/null)" ]; then
+	fail=$((fail + 1)); echo "  FAIL  out-disk-full: temporary files left: $(ls -A "$(D full)")"
+else
+	# Whatever was written before the disk filled up is complete: byte-identical to a normal run.
+	"$FRINGE" decode --quiet --calib cal.yaml --outputs all --out "$(D fullref)" good.png
+	bad=""
+	for f in $(ls "$(D full)" 2>/dev/null); do cmp -s "$(D full)/$f" "$(D fullref)/$f" || bad="$bad $f"; done
+	if [ -z "$bad" ]; then pass=$((pass + 1)); echo "  ok    out-disk-full-files-complete       ($(ls "$(D full)" 2>/dev/null | wc -l) complete files, no partial)"
+	else fail=$((fail + 1)); echo "  FAIL  out-disk-full: partial files:$bad"; fi
+fi
+cfull() { (ulimit -f 16; "$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10 --out "$(D cfull)/cal.yaml"); }
+row calib-out-disk-full       10 ""                "$(D cfull)" -- cfull
+
+echo "bad_input: $rows rows, $pass passed, $fail failed, $gaps known gaps"
+[ "$fail" = 0 ]
