@@ -82,10 +82,13 @@ Status run(const Args &a)
 	std::signal(SIGTERM, on_signal);
 
 	long n = 0, no_fringes = 0, written_sets = 0;
+	unsigned long dropped = 0, stale = 0; // totals over the stream (ScanStats counts per frame)
 	std::vector<double> latency_ms;
 	const int64_t t0 = now_ns();
 	auto on_result = [&](const ScanResult &res, const ScanStats &st) -> Status {
 		n++;
+		dropped += st.dropped;
+		stale += st.stale;
 		ScanResult r = res;
 		std::string dir;
 		if (!out.empty() && (latest || (n - 1) % every == 0))
@@ -108,11 +111,7 @@ Status run(const Args &a)
 		progress(a, line);
 		return Status::ok();
 	};
-	ScanStats last;
-	s = run_stream(board.head, so, decode_with(c.decoder, false), [&](const ScanResult &r, const ScanStats &st) {
-		last = st;
-		return on_result(r, st);
-	});
+	s = run_stream(board.head, so, decode_with(c.decoder, false), on_result);
 	std::signal(SIGINT, SIG_DFL);
 	std::signal(SIGTERM, SIG_DFL);
 	if (!a.quiet)
@@ -124,14 +123,14 @@ Status run(const Args &a)
 	Json j;
 	j.begin_object().str("board", board.name).integer("frames", n).num("seconds", secs);
 	j.num("fps", n / std::max(secs, 1e-9)).num("latency_median_ms", med);
-	j.integer("dropped", last.dropped).integer("stale", last.stale).integer("no_fringes", no_fringes);
+	j.integer("dropped", long(dropped)).integer("stale", long(stale)).integer("no_fringes", no_fringes);
 	j.integer("written", written_sets).boolean("ok", s.is_ok()).end_object();
 	if (a.json)
 		std::printf("%s\n", j.text().c_str());
 	char line[200];
 	std::snprintf(line, sizeof line,
-		      "stream: %ld frames in %.1f s (%.1f fps), median latency %.0f ms, %u dropped, %ld without fringes",
-		      n, secs, n / std::max(secs, 1e-9), med, last.dropped, no_fringes);
+		      "stream: %ld frames in %.1f s (%.1f fps), median latency %.0f ms, %lu dropped, %lu stale, %ld without fringes",
+		      n, secs, n / std::max(secs, 1e-9), med, dropped, stale, no_fringes);
 	info(a, line);
 	return s.context("stream");
 }
