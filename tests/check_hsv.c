@@ -9,48 +9,77 @@
 #include "../libfringe/src/internal.h"
 #include "common/ref.h"
 
+struct hsv_tally {
+	long hh[7], sh[5], n;
+	int worst_h, worst_s;
+};
+
+static void hsv_check_one(struct hsv_tally *t, int r, int g, int b)
+{
+	uint16_t h;
+	uint8_t s, v;
+	double rh, rs, rv;
+	int dh, ds;
+
+	fringe_rgb_to_hsv((uint8_t)r, (uint8_t)g, (uint8_t)b, &h, &s, &v);
+	ref_rgb_to_hsv(r, g, b, &rh, &rs, &rv);
+	if (v != (int)rv)
+		ck_abort_msg("value of %d %d %d", r, g, b);
+	/* hue error as a circular difference to the exact (real) value, rounded */
+	rv = (double)h - rh;
+	rv = rv > 32768 ? rv - 65536 : rv < -32768 ? rv + 65536 : rv;
+	dh = (int)floor(rv + 0.5);
+	ds = (int)s - (int)floor(rs + 0.5);
+	if (abs(dh) > abs(t->worst_h))
+		t->worst_h = dh;
+	if (abs(ds) > abs(t->worst_s))
+		t->worst_s = ds;
+	t->hh[dh + 3 < 0 ? 0 : dh + 3 > 6 ? 6 : dh + 3]++;
+	t->sh[ds + 2 < 0 ? 0 : ds + 2 > 4 ? 4 : ds + 2]++;
+	if (rs == 0)
+		ck_assert_int_eq(h, 0);
+	t->n++;
+}
+
 START_TEST(test_hsv_exhaustive)
 {
-	long hh[7] = {0}, sh[5] = {0};
-	int r, g, b, step = 1, worst_h = 0, worst_s = 0; /* every colour (0.3 s native, a few s under qemu) */
-	long n = 0;
+	struct hsv_tally t;
+	/* Every colour (0.3 s native, a few s under qemu). FRINGE_QUICK=1 (valgrind):
+	 * every 5th level of each channel (0, 5, .., 255: 52^3 colours) plus the
+	 * whole hue circle at full saturation and at three values (every hue the
+	 * 8-bit RGB cube has on its rim), so all hues are still covered. */
+	const char *quick = getenv("FRINGE_QUICK");
+	int r, g, b, step = quick && *quick && *quick != '0' ? 5 : 1;
 
+	memset(&t, 0, sizeof t);
 	for (r = 0; r < 256; r += step)
 		for (g = 0; g < 256; g += step)
-			for (b = 0; b < 256; b += step) {
-				uint16_t h;
-				uint8_t s, v;
-				double rh, rs, rv;
-				int dh, ds;
-
-				fringe_rgb_to_hsv((uint8_t)r, (uint8_t)g, (uint8_t)b, &h, &s, &v);
-				ref_rgb_to_hsv(r, g, b, &rh, &rs, &rv);
-				if (v != (int)rv)
-					ck_abort_msg("value of %d %d %d", r, g, b);
-				/* hue error as a circular difference to the exact (real) value, rounded */
-				rv = (double)h - rh;
-				rv = rv > 32768 ? rv - 65536 : rv < -32768 ? rv + 65536 : rv;
-				dh = (int)floor(rv + 0.5);
-				ds = (int)s - (int)floor(rs + 0.5);
-				if (abs(dh) > abs(worst_h))
-					worst_h = dh;
-				if (abs(ds) > abs(worst_s))
-					worst_s = ds;
-				hh[dh + 3 < 0 ? 0 : dh + 3 > 6 ? 6 : dh + 3]++;
-				sh[ds + 2 < 0 ? 0 : ds + 2 > 4 ? 4 : ds + 2]++;
-				if (rs == 0)
-					ck_assert_int_eq(h, 0);
-				n++;
+			for (b = 0; b < 256; b += step)
+				hsv_check_one(&t, r, g, b);
+	if (step > 1) {
+		static const int vmax[3] = {255, 128, 37};
+		int vi, m;
+		for (vi = 0; vi < 3; vi++)
+			for (m = 0; m <= vmax[vi]; m++) { /* the six rising and falling edges of the rim */
+				const int V = vmax[vi];
+				hsv_check_one(&t, V, m, 0);
+				hsv_check_one(&t, m, V, 0);
+				hsv_check_one(&t, 0, V, m);
+				hsv_check_one(&t, 0, m, V);
+				hsv_check_one(&t, m, 0, V);
+				hsv_check_one(&t, V, 0, m);
 			}
-	printf("hsv sweep (step %d, %ld colours): hue error (turn16, vs exact) histogram:\n", step, n);
+	}
+	printf("hsv sweep (step %d%s, %ld colours): hue error (turn16, vs exact) histogram:\n", step,
+	       step > 1 ? " + the hue rim" : "", t.n);
 	for (r = 0; r < 7; r++)
-		printf("  %+d: %ld\n", r - 3, hh[r]);
-	printf("  saturation error (vs round(255 d / max)): -1: %ld  0: %ld  +1: %ld  (|err| > 1: %ld)\n", sh[1], sh[2],
-	       sh[3], sh[0] + sh[4]);
+		printf("  %+d: %ld\n", r - 3, t.hh[r]);
+	printf("  saturation error (vs round(255 d / max)): -1: %ld  0: %ld  +1: %ld  (|err| > 1: %ld)\n", t.sh[1],
+	       t.sh[2], t.sh[3], t.sh[0] + t.sh[4]);
 	/* the hue is the exact value rounded, off by at most one turn16 (0.0055 degree) */
-	ck_assert_int_le(abs(worst_h), 1);
-	ck_assert_int_le(abs(worst_s), 1);
-	ck_assert_int_eq(hh[0] + hh[6], 0);
+	ck_assert_int_le(abs(t.worst_h), 1);
+	ck_assert_int_le(abs(t.worst_s), 1);
+	ck_assert_int_eq(t.hh[0] + t.hh[6], 0);
 }
 END_TEST
 
