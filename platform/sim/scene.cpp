@@ -1,11 +1,13 @@
 #include "platform/sim/scene.hpp"
-#include "io/yaml_guard.hpp"
 
 #include <cmath>
+#include <exception>
 #include <fstream>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+
+#include "io/yaml_guard.hpp"
 
 namespace fringe::sim {
 
@@ -418,8 +420,8 @@ Status parse(const std::string &path, Scene &sc, int depth)
 	try {
 		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
 			return {Error::BadInput, path + ": not a readable YAML file"};
-	} catch (const cv::Exception &e) {
-		return {Error::BadInput, path + ": " + e.msg};
+	} catch (const std::exception &e) {
+		return {Error::BadInput, path + ": " + std::string(e.what())};
 	}
 	Reader rd;
 	rd.file = path;
@@ -509,8 +511,8 @@ Status load_scene(const std::string &path, Scene &out)
 	Status s;
 	try {
 		s = parse(path, sc, 0);
-	} catch (const cv::Exception &e) { // a node of another type than its key needs (e.g. a list as the root)
-		return {Error::BadInput, path + ": malformed scene: " + e.msg};
+	} catch (const std::exception &e) { // a node of another type than its key needs (e.g. a list as the root)
+		return {Error::BadInput, path + ": malformed scene: " + std::string(e.what())};
 	}
 	if (!s)
 		return s;
@@ -534,8 +536,8 @@ Status load_faults(const std::string &path, FaultConfig &out)
 	try {
 		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
 			return {Error::BadInput, path + ": not a readable YAML file"};
-	} catch (const cv::Exception &e) {
-		return {Error::BadInput, path + ": " + e.msg};
+	} catch (const std::exception &e) {
+		return {Error::BadInput, path + ": " + std::string(e.what())};
 	}
 	Reader rd;
 	rd.file = path;
@@ -543,8 +545,8 @@ Status load_faults(const std::string &path, FaultConfig &out)
 	try {
 		cv::FileNode n = fs.root()["faults"];
 		read_faults(rd, n.empty() ? fs.root() : n, f);
-	} catch (const cv::Exception &e) {
-		return {Error::BadInput, path + ": malformed fault file: " + e.msg};
+	} catch (const std::exception &e) {
+		return {Error::BadInput, path + ": malformed fault file: " + std::string(e.what())};
 	}
 	if (!rd.err)
 		return rd.err;

@@ -1,6 +1,7 @@
 #include "calib/calibration.hpp"
 
 #include <cmath>
+#include <exception>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -624,7 +625,7 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 			return bad("out of range: a geometric model without a camera model");
 		if (!(c.reference.model_rms_percent >= 0))
 			return bad("out of range: reference model residual");
-	} catch (const cv::Exception &e) {
+	} catch (const std::exception &e) {
 		return bad(std::string("the file is damaged (YAML: ") + e.what() + ")");
 	}
 

@@ -1,6 +1,7 @@
 #include "io/pattern_file.hpp"
 
 #include <cmath>
+#include <exception>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -63,7 +64,7 @@ Status load_pattern_nodes(const std::string &path, fringe_pattern &pat)
 	try {
 		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
 			return bad("not a pattern description (unreadable YAML)");
-	} catch (const cv::Exception &) {
+	} catch (const std::exception &) {
 		return bad("not a pattern description (unreadable YAML)");
 	}
 	if (std::string(fs["format"]) != kPatternFormat)
@@ -138,8 +139,8 @@ Status load_pattern(const std::string &path, fringe_pattern &pat)
 {
 	try {
 		return load_pattern_nodes(path, pat);
-	} catch (const cv::Exception &e) { // a node of another type than its key needs (e.g. a list as the root)
-		return {Error::BadInput, path + ": not a pattern description (" + e.msg + ")"};
+	} catch (const std::exception &e) { // a node of another type than its key needs (e.g. a list as the root)
+		return {Error::BadInput, path + ": not a pattern description (" + std::string(e.what()) + ")"};
 	}
 }
 
