@@ -149,10 +149,10 @@ fuzz-bins: $(FUZZ_RUN_NAMES:%=$(B)/tests/fuzz/replay_%)
 fuzz-run: $(FUZZ_RUN_NAMES:%=$(B)/tests/fuzz/replay_%)
 	$(Q)for n in $(FUZZ_RUN_NAMES); do d=$(B)/corpus/$${n#fuzz_}; mkdir -p $$d; \
 		echo "== fuzzing $$n for $(FUZZ_SECONDS) s"; \
-		$(B)/tests/fuzz/replay_$$n -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
+		OPENCV_LOG_LEVEL=SILENT $(B)/tests/fuzz/replay_$$n -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
 			-rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=20 $(FUZZ_ARGS) \
 			-artifact_prefix=$(B)/$$n- $$d tests/fuzz/corpus/$${n#fuzz_} 2>&1 | \
-			grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|crash-|timeout-|oom-|leak-' ; \
+			grep -E 'stat::number_of_executed_units|ERROR|SUMMARY|crash-|timeout-|oom-|leak-|invariant|terminate|what\(\)' ; \
 		[ $${PIPESTATUS[0]} = 0 ] || { echo "fuzz: $$n found a failure (artifacts in $(B)/)"; exit 1; }; \
 	done
 .PHONY: check-fuzz-corpus fuzz fuzz-run fuzz-bins
