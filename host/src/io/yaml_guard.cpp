@@ -28,6 +28,16 @@ size_t line_end(const std::string &t, size_t from)
 Status check_yaml_text(const std::string &text, const std::string &what)
 {
 	static const std::string tag = "!!binary";
+	for (size_t ls = 0, no = 1; ls < text.size(); no++) {
+		size_t le = line_end(text, ls);
+		if (text.compare(ls, 3, "---") == 0) {
+			size_t p = text.find_first_not_of(" \t\r", ls + 3);
+			if (p < le && text[p] != '#')
+				return {Error::BadInput, what + ": line " + std::to_string(no) +
+								 ": content after the document start \"---\""};
+		}
+		ls = le + 1;
+	}
 	for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + tag.size())) {
 		size_t line_no = 1;
 		for (size_t i = 0; i < at; i++)

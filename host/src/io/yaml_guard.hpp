@@ -5,7 +5,10 @@
 // write only use the block form:
 //     key: !!binary |
 //        <indented lines of base64 characters>
-// and anything else after a !!binary tag is refused.
+// and anything else after a !!binary tag is refused. It also loops on a
+// document that begins on the "---" line ("--- - [..." with an unclosed
+// list, tests/fuzz/corpus/pattern_file/hang-*): our files put nothing after
+// "---", so such a line is refused too.
 #pragma once
 
 #include <string>
@@ -15,7 +18,7 @@
 namespace fringe {
 
 // Error::BadInput naming `what` when a !!binary value is not a block of
-// base64 lines, else ok.
+// base64 lines or a "---" line carries content, else ok.
 Status check_yaml_text(const std::string &text, const std::string &what);
 
 // Reads a YAML file for a loader: Error::NotFound if it does not exist,
