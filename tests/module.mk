@@ -71,7 +71,7 @@ $(B)/readme_example.c: libfringe/README.md
 	@mkdir -p $(@D)
 	$(Q)sed -n '/^```c$$/,/^```$$/{/^```/d;p}' $< > $@
 $(B)/readme_example: $(B)/readme_example.c $(LIB_A)
-	$(Q)$(CC) -std=c99 -Wall -Wextra -Werror -Ilibfringe/include -o $@ $< $(LIB_A) $(if $(CROSS_COMPILE),-static)
+	$(Q)$(CC) -std=c99 -Wall -Wextra -Werror -Ilibfringe/include $(SAN_FLAGS) -o $@ $< $(LIB_A) $(if $(CROSS_COMPILE),-static)
 check-readme: $(B)/readme_example
 	$(Q)$(EXEC) $(B)/readme_example > $(B)/readme_example.out && echo "check-readme: the README example compiles and runs"
 
