@@ -226,7 +226,8 @@ START_TEST(payloads)
 	VersionInfo v;
 	std::vector<uint8_t> r = {0x02, 0x00, 0x04, 0x03, 1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0};
 	ck_assert(parse_version(r, v));
-	ck_assert_str_eq(v.app_text().c_str(), "3.4.2");
+	const std::string app = v.app_text(); // the macro keeps the pointer past the full expression
+	ck_assert_str_eq(app.c_str(), "3.4.2");
 	ck_assert_uint_eq(v.seq_config, 3);
 	r.resize(15);
 	ck_assert(!parse_version(r, v));

@@ -54,9 +54,13 @@ wait $pid
 rc=$?
 fail() { echo "long_run: FAIL: $*"; cat stderr.txt; exit 1; }
 [ $rc = 0 ] || fail "stream exited $rc"
-/usr/bin/python3 - "$FRAMES" "$GROWTH_KB" <<'PY' || exit 1
+# Under AddressSanitizer the allocator's quarantine grows RSS by design; its
+# leak check at exit (a non-zero exit above) stands in for the RSS criterion.
+asan=0
+ldd "$FRINGE" 2>/dev/null | grep -q libasan && asan=1
+/usr/bin/python3 - "$FRAMES" "$GROWTH_KB" "$asan" <<'PY' || exit 1
 import json, sys
-frames, growth = int(sys.argv[1]), int(sys.argv[2])
+frames, growth, asan = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == '1'
 j = json.load(open('summary.json'))
 rss = [int(x) for x in open('rss.txt').read().split() if x.strip()]
 def fail(m):
@@ -77,8 +81,10 @@ else:
     print('long_run: %d frames in %.1f s (%.1f fps), %d without fringes, %d stale and %d dropped frames skipped; '
           'RSS %d kB after the first quarter, %d kB at the end, peak %d kB (%d samples)'
           % (frames, j['seconds'], j['fps'], j['no_fringes'], j['stale'], j['dropped'], early, late, max(rss), len(rss)))
-    if late - early > growth:
+    if late - early > growth and not asan:
         fail('memory grew by %d kB (allowed %d)' % (late - early, growth))
+    if asan:
+        print('long_run: AddressSanitizer build: RSS growth not judged (quarantine); LeakSanitizer checked the exit')
 PY
 [ -f out/latest/height.png ] || fail "no latest result written"
 [ -z "$(find out -name '.*tmp*')" ] || fail "temporary files left in out/"

@@ -454,7 +454,10 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		P.width = static_cast<uint32_t>(static_cast<int>(p["width"]));
 		P.height = static_cast<uint32_t>(static_cast<int>(p["height"]));
 		P.orientation = static_cast<uint32_t>(static_cast<int>(p["orientation"]));
-		P.period_q16 = static_cast<uint32_t>(static_cast<double>(p["period_q16"]));
+		const double pper = static_cast<double>(p["period_q16"]);
+		if (!(pper >= 0 && pper < 4294967296.0)) // a cast of anything else is undefined
+			return bad("out of range: pattern period " + std::to_string(pper / 65536) + " px");
+		P.period_q16 = static_cast<uint32_t>(pper);
 		P.k = static_cast<uint8_t>(static_cast<int>(p["k"]));
 		P.n = static_cast<uint8_t>(static_cast<int>(p["n"]));
 		P.v_lo = static_cast<uint8_t>(static_cast<int>(p["v_lo"]));
