@@ -1,6 +1,7 @@
 #include "calib/calibration.hpp"
 
 #include <cmath>
+#include <exception>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -9,6 +10,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/pattern_file.hpp"
+#include "io/yaml_guard.hpp"
 
 namespace fringe::calib {
 
@@ -413,12 +415,13 @@ bool all_finite(const cv::Mat &m)
 
 Status load(const std::string &path, Calibration &cal, uint32_t ew, uint32_t eh)
 {
-	std::ifstream f(path, std::ios::binary);
-	if (!f)
+	std::string text;
+	Status s = read_yaml_file(path, text);
+	if (s.code() == Error::NotFound)
 		return {Error::NotFound, "calibration: cannot open " + path};
-	std::stringstream ss;
-	ss << f.rdbuf();
-	return load_from_string(ss.str(), cal, ew, eh).context(path);
+	if (!s)
+		return bad(s.message());
+	return load_from_string(text, cal, ew, eh).context(path);
 }
 
 Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, uint32_t eh)
@@ -431,6 +434,11 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		    text.compare(e + 1 - tail.size(), tail.size(), tail) != 0)
 			return bad("the file is truncated (" + std::to_string(text.size()) +
 				   " bytes, its end marker is missing)");
+	}
+	{
+		Status g = check_yaml_text(text, "the file");
+		if (!g)
+			return bad(g.message());
 	}
 	Calibration c;
 	std::string checksum;
@@ -458,7 +466,10 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		P.width = static_cast<uint32_t>(static_cast<int>(p["width"]));
 		P.height = static_cast<uint32_t>(static_cast<int>(p["height"]));
 		P.orientation = static_cast<uint32_t>(static_cast<int>(p["orientation"]));
-		P.period_q16 = static_cast<uint32_t>(static_cast<double>(p["period_q16"]));
+		const double pper = static_cast<double>(p["period_q16"]);
+		if (!(pper >= 0 && pper < 4294967296.0)) // a cast of anything else is undefined
+			return bad("out of range: pattern period " + std::to_string(pper / 65536) + " px");
+		P.period_q16 = static_cast<uint32_t>(pper);
 		P.k = static_cast<uint8_t>(static_cast<int>(p["k"]));
 		P.n = static_cast<uint8_t>(static_cast<int>(p["n"]));
 		P.v_lo = static_cast<uint8_t>(static_cast<int>(p["v_lo"]));
@@ -629,7 +640,7 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 			return bad("out of range: a geometric model without a camera model");
 		if (!(c.reference.model_rms_percent >= 0))
 			return bad("out of range: reference model residual");
-	} catch (const cv::Exception &e) {
+	} catch (const std::exception &e) {
 		return bad(std::string("the file is damaged (YAML: ") + e.what() + ")");
 	}
 

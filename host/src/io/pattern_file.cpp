@@ -1,11 +1,13 @@
 #include "io/pattern_file.hpp"
 
 #include <cmath>
+#include <exception>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "io/atomic_file.hpp"
+#include "io/yaml_guard.hpp"
 
 namespace fringe {
 
@@ -47,14 +49,22 @@ Status save_pattern(const std::string &path, const fringe_pattern &pat)
 	});
 }
 
-Status load_pattern(const std::string &path, fringe_pattern &pat)
+namespace {
+
+Status load_pattern_nodes(const std::string &path, fringe_pattern &pat)
 {
 	auto bad = [&](const std::string &what) { return Status(Error::BadInput, path + ": " + what); };
+	std::string text;
+	Status s = read_yaml_file(path, text, size_t(1) << 20);
+	if (s.code() == Error::NotFound)
+		return {Error::NotFound, "cannot open pattern file " + path};
+	if (!s)
+		return s;
 	cv::FileStorage fs;
 	try {
-		if (!fs.open(path, cv::FileStorage::READ))
-			return {Error::NotFound, "cannot open pattern file " + path};
-	} catch (const cv::Exception &) {
+		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
+			return bad("not a pattern description (unreadable YAML)");
+	} catch (const std::exception &) {
 		return bad("not a pattern description (unreadable YAML)");
 	}
 	if (std::string(fs["format"]) != kPatternFormat)
@@ -121,6 +131,17 @@ Status load_pattern(const std::string &path, fringe_pattern &pat)
 	if (r < 0)
 		return bad(std::string("inconsistent pattern: ") + fringe_strerror(r));
 	return Status::ok();
+}
+
+} // namespace
+
+Status load_pattern(const std::string &path, fringe_pattern &pat)
+{
+	try {
+		return load_pattern_nodes(path, pat);
+	} catch (const std::exception &e) { // a node of another type than its key needs (e.g. a list as the root)
+		return {Error::BadInput, path + ": not a pattern description (" + std::string(e.what()) + ")"};
+	}
 }
 
 Status render_pattern(const fringe_pattern &pat, const uint8_t *profile, RgbImage &out)
