@@ -473,7 +473,8 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		if (seq.size() != P.count || P.count > FRINGE_MAX_FRINGES)
 			return bad("wrong size: the pattern sequence has " + std::to_string(seq.size()) + " codes for " +
 				   std::to_string(P.count) + " fringes");
-		std::memcpy(P.seq, seq.data(), seq.size());
+		if (!seq.empty()) // memcpy from an empty vector's null data() is undefined, even for 0 bytes
+			std::memcpy(P.seq, seq.data(), seq.size());
 		fs["profile"] >> c.profile;
 		c.k = static_cast<uint8_t>(static_cast<int>(fs["hue_k"]));
 		std::vector<int> hc;
