@@ -231,7 +231,7 @@ static void measure(uint32_t method, enum scene sc, double noise, double gamma, 
 	frame_free(&f);
 }
 
-static const char *method_name[] = {"default", "acos", "extrema", "linear"};
+static const char *method_name[] = {"default", "acos", "extrema", "linear", "thesis"};
 
 START_TEST(test_measure_methods)
 {
@@ -240,7 +240,7 @@ START_TEST(test_measure_methods)
 	const char *env = getenv("FRINGE_MEASURE");
 	int full = env && *env && strcmp(env, "0");
 	uint32_t rows = full ? 64 : 12, meth, sc, ni, gi;
-	struct meas m[4];
+	struct meas m[5];
 
 	printf("demod measurement (%u rows x 1280 px; rms/max rad; FRINGE_MEASURE=1 for all scenes and 64 rows)\n",
 	       rows);
@@ -250,7 +250,7 @@ START_TEST(test_measure_methods)
 				if (!full && (ni == 1 || ni == 3))
 					continue;
 				printf("  %-6s gamma %.1f sigma %.0f DN:", scene_name[sc], gammas[gi], noises[ni]);
-				for (meth = FRINGE_DEMOD_ACOS; meth <= FRINGE_DEMOD_LINEAR; meth++) {
+				for (meth = FRINGE_DEMOD_ACOS; meth <= FRINGE_DEMOD_THESIS; meth++) {
 					measure(meth, (enum scene)sc, noises[ni], gammas[gi], rows, &m[meth]);
 					printf("  %s %.4f/%.3f", method_name[meth], m[meth].rms, m[meth].max);
 					ck_assert_uint_eq(m[meth].wrong, 0);
@@ -267,6 +267,9 @@ START_TEST(test_measure_methods)
 					ck_assert_double_le(m[FRINGE_DEMOD_EXTREMA].max, 0.04);
 					ck_assert_double_le(m[FRINGE_DEMOD_LINEAR].rms, 0.0056);
 					ck_assert_double_le(m[FRINGE_DEMOD_LINEAR].max, 0.042);
+					/* the default's fitted extremum values against the thesis's
+					   sampled ones: the gain near the extrema (method.md 3.6) */
+					ck_assert_double_le(m[FRINGE_DEMOD_ACOS].rms, m[FRINGE_DEMOD_THESIS].rms);
 				}
 				if (gi == 0 && ni == 2) {
 					ck_assert_double_le(m[FRINGE_DEMOD_ACOS].rms, 0.0135);

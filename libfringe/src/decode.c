@@ -31,7 +31,7 @@ FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct frin
 	c = &dec->cfg;
 	if (c->width == 0 || c->height == 0 || c->width > FRINGE_MAX_SIDE || c->height > FRINGE_MAX_SIDE ||
 	    c->orientation > FRINGE_HORIZONTAL || c->mode > FRINGE_MODE_GREY ||
-	    c->demod > FRINGE_DEMOD_LINEAR || c->period_q16 < (2u << 16) || c->period_q16 > (65535u << 16))
+	    c->demod > FRINGE_DEMOD_THESIS || c->period_q16 < (2u << 16) || c->period_q16 > (65535u << 16))
 		return FRINGE_ERR_INVAL;
 	if (c->demod == FRINGE_DEMOD_DEFAULT)
 		c->demod = fringe__demod_default();
@@ -399,7 +399,9 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 
 	gather(dec, grey ? NULL : cls, img, line, v_pad, code, pflag);
 	fringe__filter_q8(v_pad, len, dec->kernel_q15, dec->taps, (uint32_t *)(void *)(ws + l->acc), vf);
-	ne = fringe__extrema(vf, len, (uint32_t)c->prominence_u8 << 8, c->period_q16, ext_pos, ext_val, ext_max);
+	/* the thesis's extremum values are the filtered samples' (period 0: no sinusoid fit) */
+	ne = fringe__extrema(vf, len, (uint32_t)c->prominence_u8 << 8,
+			     c->demod == FRINGE_DEMOD_THESIS ? 0 : c->period_q16, ext_pos, ext_val, ext_max);
 	fringe__demod_line(vf, len, ext_pos, ext_val, ext_max, ne, c->demod, FRINGE__EXT_ZONE_TURN16, norm, wrapped,
 			   mod, &jf, &je);
 	if (!grey && je > jf) {

@@ -45,6 +45,14 @@
  * 0.158 rad on the ideal plane; fitting the extremum by a sinusoid of the
  * known period (extrema.c) brought it to 0.0026 / 0.051, for every method.
  *
+ * FRINGE_DEMOD_THESIS (arccos with the sampled extremum values, as the thesis
+ * does) measured, after the segment-wise decoder landed (64 rows, rms/max):
+ * plane sigma 0: 0.0030/0.051 against ACOS 0.0028/0.051; sigma 1: 0.0056
+ * against 0.0055; sigma 2 and 5, curved and wavy: equal to 4 digits. So the
+ * fitted extremum values never hurt and help only on clean frames; the
+ * error near the extrema is not where this camera model's phase error is
+ * (method.md section 9 found the same).
+ *
  * Choice: FRINGE_DEMOD_DEFAULT = FRINGE_DEMOD_ACOS. It is the best or within
  * 10 % of the best without gamma on every scene at sigma 0 and 2 DN, and the
  * best by 40 % on the wavy surface, where LINEAR's assumption (phase linear

@@ -39,7 +39,11 @@ enum fringe_demod {
 	FRINGE_DEMOD_ACOS = 1,    /* the thesis: plain arccos(1 - 2N) everywhere */
 	FRINGE_DEMOD_EXTREMA = 2, /* arccos, but near an extremum the phase is interpolated from the
 				     extremum's known phase at its sub-pixel position */
-	FRINGE_DEMOD_LINEAR = 3   /* phase linear in position between the bounding extrema (gamma-immune on planes) */
+	FRINGE_DEMOD_LINEAR = 3,  /* phase linear in position between the bounding extrema (gamma-immune on planes) */
+	FRINGE_DEMOD_THESIS = 4   /* the thesis exactly: plain arccos with the extremum values read off the filtered
+				     samples (parabola vertex); ACOS fits each extremum's value by a sinusoid of the
+				     known period (measured in src/demod.c: never worse, 7 % lower RMS on a
+				     noiseless plane, equal from 1 DN of noise) */
 };
 
 enum fringe_mode {
