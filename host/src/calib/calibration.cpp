@@ -632,7 +632,7 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		if (!(per >= 4.0 * 65536 && per <= 65536.0 * std::max(c.width, c.height) / 4))
 			return bad("out of range: camera period " + std::to_string(per / 65536) + " px");
 		c.period_q16 = static_cast<uint32_t>(per);
-		if (c.demod > FRINGE_DEMOD_LINEAR)
+		if (c.demod > FRINGE_DEMOD_THESIS)
 			return bad("out of range: demodulation " + std::to_string(c.demod));
 		if (c.model == ModelType::Geometric && !(G.h_p > 0 && G.h_c > 0 && G.B != 0))
 			return bad("out of range: geometric model with h_p = " + std::to_string(G.h_p) +
