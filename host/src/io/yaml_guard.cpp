@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 
 #include "io/image_file.hpp"
@@ -17,6 +18,52 @@ bool is_b64(char c)
 	       c == '=';
 }
 
+int b64_value(char c)
+{
+	if (c >= 'A' && c <= 'Z')
+		return c - 'A';
+	if (c >= 'a' && c <= 'z')
+		return c - 'a' + 26;
+	if (c >= '0' && c <= '9')
+		return c - '0' + 52;
+	return c == '+' ? 62 : c == '/' ? 63 : -1;
+}
+
+// OpenCV's base64 data starts with a 24-byte header: the element type ("1i",
+// "3u", "d", ...) padded with spaces. Its parser loops on a malformed one.
+bool opencv_b64_header_ok(const std::string &b64)
+{
+	if (b64.size() < 32)
+		return false;
+	uint8_t h[24];
+	for (size_t i = 0; i < 8; i++) {
+		uint32_t v = 0;
+		for (size_t j = 0; j < 4; j++) {
+			int d = b64_value(b64[4 * i + j]);
+			if (d < 0)
+				return false;
+			v = v << 6 | uint32_t(d);
+		}
+		h[3 * i] = uint8_t(v >> 16);
+		h[3 * i + 1] = uint8_t(v >> 8);
+		h[3 * i + 2] = uint8_t(v);
+	}
+	size_t i = 0;
+	while (i < 24 && h[i] >= '1' && h[i] <= '9')
+		i++;
+	size_t letters = 0;
+	while (i < 24 && std::strchr("ucwsifdhr", h[i]) && h[i]) {
+		i++;
+		letters++;
+	}
+	if (letters == 0)
+		return false;
+	for (; i < 24; i++)
+		if (h[i] != ' ')
+			return false;
+	return true;
+}
+
 size_t line_end(const std::string &t, size_t from)
 {
 	size_t e = t.find('\n', from);
@@ -28,6 +75,22 @@ size_t line_end(const std::string &t, size_t from)
 Status check_yaml_text(const std::string &text, const std::string &what)
 {
 	static const std::string tag = "!!binary";
+	// A %YAML directive must be followed by "---" (only blank or comment
+	// lines between): OpenCV loops on content before the document start.
+	if (!text.empty() && text[0] == '%') {
+		size_t ls = line_end(text, 0) + 1, no = 2;
+		while (ls < text.size()) {
+			size_t le = line_end(text, ls);
+			size_t p = text.find_first_not_of(" \t\r", ls);
+			if (p < le && text[p] != '#')
+				break;
+			ls = le + 1;
+			no++;
+		}
+		if (ls >= text.size() || text.compare(ls, 3, "---") != 0)
+			return {Error::BadInput, what + ": line " + std::to_string(no) +
+							 ": the %YAML line must be followed by the document start \"---\""};
+	}
 	for (size_t ls = 0, no = 1; ls < text.size(); no++) {
 		size_t le = line_end(text, ls);
 		if (text.compare(ls, 3, "---") == 0) {
@@ -60,6 +123,7 @@ Status check_yaml_text(const std::string &text, const std::string &what)
 		// The block: lines indented deeper, base64 characters only.
 		size_t lines = 0;
 		size_t pos = e + 1;
+		std::string data;
 		while (pos < text.size()) {
 			size_t le = line_end(text, pos);
 			size_t ind = 0;
@@ -69,14 +133,19 @@ Status check_yaml_text(const std::string &text, const std::string &what)
 				break; // an empty line ends the block
 			if (ind <= indent)
 				break; // dedent: the next key
-			for (size_t i = pos + ind; i < le; i++)
+			for (size_t i = pos + ind; i < le; i++) {
 				if (!is_b64(text[i]) && !(text[i] == '\r' && i + 1 == le))
 					return bad("data holds a character that is not base64");
+				if (data.size() < 32 && text[i] != '\r')
+					data += text[i];
+			}
 			lines++;
 			pos = le + 1;
 		}
 		if (lines == 0)
 			return bad("block is empty");
+		if (!opencv_b64_header_ok(data))
+			return bad("data does not start with an element-type header");
 	}
 	return Status::ok();
 }

@@ -8,7 +8,8 @@
 // and anything else after a !!binary tag is refused. It also loops on a
 // document that begins on the "---" line ("--- - [..." with an unclosed
 // list, tests/fuzz/corpus/pattern_file/hang-*): our files put nothing after
-// "---", so such a line is refused too.
+// "---", so such a line is refused too, as is content between the %YAML
+// line and "---", and base64 data without OpenCV's element-type header.
 #pragma once
 
 #include <string>
