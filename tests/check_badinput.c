@@ -301,7 +301,7 @@ START_TEST(test_decoder_params)
 	c.mode = 2;
 	ck_assert_int_eq(fringe_decoder_init(&dec, &c), FRINGE_ERR_INVAL);
 	c = camera_cfg(64, 8);
-	c.demod = 4;
+	c.demod = FRINGE_DEMOD_THESIS + 1;
 	ck_assert_int_eq(fringe_decoder_init(&dec, &c), FRINGE_ERR_INVAL);
 	/* Huge sizes are refused (no workspace size could be computed or handed in). */
 	c = camera_cfg(0xFFFFFFFFu, 1);
