@@ -195,10 +195,9 @@ void read_pose(Reader &rd, const cv::FileNode &n, Eigen::Matrix3d &R, Eigen::Vec
 	}
 }
 
-void read_projector(Reader &rd, const cv::FileNode &n, Projector &p)
+// The pinhole fields a projector and a camera share (fy defaults to fx).
+template <typename Pinhole> void read_pinhole(Reader &rd, const cv::FileNode &n, Pinhole &p)
 {
-	if (n.empty())
-		return;
 	rd.u32(n, "width", p.width);
 	rd.u32(n, "height", p.height);
 	if (rd.num(n, "fx", p.fx) && n["fy"].empty())
@@ -209,20 +208,19 @@ void read_projector(Reader &rd, const cv::FileNode &n, Projector &p)
 	read_pose(rd, n, p.R, p.C);
 }
 
+void read_projector(Reader &rd, const cv::FileNode &n, Projector &p)
+{
+	if (!n.empty())
+		read_pinhole(rd, n, p);
+}
+
 void read_camera(Reader &rd, const cv::FileNode &n, CameraModel &c)
 {
 	if (n.empty())
 		return;
-	rd.u32(n, "width", c.width);
-	rd.u32(n, "height", c.height);
-	if (rd.num(n, "fx", c.fx) && n["fy"].empty())
-		c.fy = c.fx;
-	rd.num(n, "fy", c.fy);
-	rd.num(n, "cx", c.cx);
-	rd.num(n, "cy", c.cy);
+	read_pinhole(rd, n, c);
 	rd.num(n, "k1", c.k1);
 	rd.num(n, "k2", c.k2);
-	read_pose(rd, n, c.R, c.C);
 }
 
 void read_radiometry(Reader &rd, const cv::FileNode &n, Radiometry &r)
