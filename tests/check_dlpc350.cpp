@@ -231,9 +231,10 @@ START_TEST(payloads)
 	ck_assert_uint_eq(v.seq_config, 3);
 	r.resize(15);
 	ck_assert(!parse_version(r, v));
-	ck_assert_str_eq(validate_text(0).c_str(), "ok");
+	const std::string val = validate_text(0), hw = hw_status_text(1);
+	ck_assert_str_eq(val.c_str(), "ok");
 	ck_assert(validate_text(0x11).find("230") != std::string::npos);
-	ck_assert_str_eq(hw_status_text(1).c_str(), "ok");
+	ck_assert_str_eq(hw.c_str(), "ok");
 }
 END_TEST
 

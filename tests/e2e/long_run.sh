@@ -57,7 +57,7 @@ fail() { echo "long_run: FAIL: $*"; cat stderr.txt; exit 1; }
 # Under AddressSanitizer the allocator's quarantine grows RSS by design; its
 # leak check at exit (a non-zero exit above) stands in for the RSS criterion.
 asan=0
-ldd "$FRINGE" 2>/dev/null | grep -q libasan && asan=1
+case "$(ldd "$FRINGE" 2>/dev/null)" in *libasan*) asan=1 ;; esac
 /usr/bin/python3 - "$FRAMES" "$GROWTH_KB" "$asan" <<'PY' || exit 1
 import json, sys
 frames, growth, asan = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == '1'
