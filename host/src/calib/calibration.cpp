@@ -447,6 +447,17 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		c.note = static_cast<std::string>(fs["note"]);
 		c.width = static_cast<uint32_t>(static_cast<int>(fs["camera_width"]));
 		c.height = static_cast<uint32_t>(static_cast<int>(fs["camera_height"]));
+		// Matrices announce their rows and cols and OpenCV allocates them before
+		// reading the data: check them against the camera size (or the
+		// pose's 3 x 3, 3 x 1) first, or a few bytes can ask for gigabytes.
+		auto mat_shape = [](const cv::FileNode &n, uint32_t rows, uint32_t cols) {
+			if (n.empty())
+				return true;
+			if (!n.isMap() || !n["rows"].isInt() || !n["cols"].isInt())
+				return false;
+			return static_cast<int64_t>(static_cast<int>(n["rows"])) == int64_t(rows) &&
+			       static_cast<int64_t>(static_cast<int>(n["cols"])) == int64_t(cols);
+		};
 		cv::FileNode p = fs["pattern"];
 		if (!p.isMap())
 			return bad("the pattern is missing");
@@ -508,6 +519,9 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 			c.reference.model.p[i] = rm[i];
 		c.reference.model.uses_camera = static_cast<int>(r["model_uses_camera"]) != 0;
 		c.reference.model_rms_percent = static_cast<double>(r["model_rms_percent"]);
+		if (!mat_shape(r["measured_q16"], c.height, c.width) || !mat_shape(r["coverage"], c.height, c.width))
+			return bad("wrong size: the reference maps are not " + std::to_string(c.width) + "x" +
+				   std::to_string(c.height));
 		r["measured_q16"] >> c.reference.measured_q16;
 		r["coverage"] >> c.reference.coverage;
 		cv::FileNode m = fs["model"];
@@ -529,6 +543,9 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		G.u0 = g[7], G.u1 = g[8], G.axis[0] = g[9], G.axis[1] = g[10], G.ref_fit_rms_fringes = g[11];
 		G.h_c_fitted = static_cast<int>(m["h_c_fitted"]) != 0;
 		read_doubles(m["geometric_target_rms_mm"], G.target_rms_mm);
+		if (!mat_shape(m["a"], c.height, c.width) || !mat_shape(m["b"], c.height, c.width))
+			return bad("wrong size: the per-pixel model maps are not " + std::to_string(c.width) + "x" +
+				   std::to_string(c.height));
 		m["a"] >> c.a;
 		m["b"] >> c.b;
 		cv::FileNode cm = fs["camera"];
@@ -542,6 +559,8 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		if (in.size() != 6)
 			return bad("wrong size: camera intrinsics have " + std::to_string(in.size()) + " values, expected 6");
 		M.fx = in[0], M.fy = in[1], M.cx = in[2], M.cy = in[3], M.k1 = in[4], M.k2 = in[5];
+		if (!mat_shape(cm["R"], 3, 3) || !mat_shape(cm["C"], 3, 1))
+			return bad("wrong size: camera pose");
 		cv::Mat R, C;
 		cm["R"] >> R;
 		cm["C"] >> C;
