@@ -6,6 +6,9 @@ LIB_A := $(B)/libfringe.a
 LIB_SO := $(B)/libfringe.so.$(VERSION)
 LIB_SONAME := libfringe.so.$(VER_MAJOR)
 LIB_HDRS := $(sort $(wildcard libfringe/include/fringe/*.h))
+# The per-pixel row kernels are written as plain loops over a line; let GCC
+# vectorise them at -O2 too (clang does by default). Not with DEBUG=1.
+LIB_VECT := $(if $(filter 1,$(DEBUG)),,$(if $(findstring clang,$(CC)),,-ftree-vectorize -fvect-cost-model=dynamic))
 
 ## lib: libfringe alone (static libfringe.a and the versioned shared library)
 lib: $(LIB_A) $(LIB_SO) $(B)/libfringe.pc
@@ -13,7 +16,7 @@ lib: $(LIB_A) $(LIB_SO) $(B)/libfringe.pc
 $(B)/libfringe/%.o: libfringe/%.c
 	$(call say,CC,$<)
 	@mkdir -p $(@D)
-	$(Q)$(CC) $(CFLAGS_LIB) $(DEPFLAGS) -c $< -o $@
+	$(Q)$(CC) $(CFLAGS_LIB) $(LIB_VECT) $(DEPFLAGS) -c $< -o $@
 
 $(LIB_A): $(LIB_OBJS)
 	$(call say,AR,$@)

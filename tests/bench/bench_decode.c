@@ -241,10 +241,11 @@ int main(int argc, char **argv)
 		       FRINGE_VERSION_MAJOR, FRINGE_VERSION_MINOR, FRINGE_VERSION_PATCH, fringe_simd_arch(), cores, repeat,
 		       fringe__table_bytes(), text_a64, results);
 	} else {
-		printf("tables: %zu bytes; .text of libfringe for aarch64: %s\n", fringe__table_bytes(),
-		       text_a64 >= 0 ? "" : "not measured (no aarch64 build)");
+		printf("tables: %zu bytes; .text of libfringe for aarch64: ", fringe__table_bytes());
 		if (text_a64 >= 0)
-			printf("  %ld bytes\n", text_a64);
+			printf("%ld bytes\n", text_a64);
+		else
+			printf("not measured (no aarch64 build)\n");
 		printf("targets: <= 10 ns/px on one core, <= 64 B workspace per px of width, <= 64 KiB tables, "
 		       "2-thread speed-up >= 1.8x\n");
 	}
