@@ -143,6 +143,7 @@ FUZZ_ARGS ?=
 FUZZ_RUN_NAMES := $(if $(FUZZ_ONLY),$(filter $(FUZZ_ONLY:%=fuzz_%),$(FUZZ_NAMES)),$(FUZZ_NAMES))
 ## fuzz: build the fuzz targets with clang's libFuzzer + ASan and fuzz each for FUZZ_SECONDS (default 60; FUZZ_ONLY=names)
 fuzz:
+	$(Q)platform/deps.sh fuzz $(PLATFORM) test
 	$(Q)$(MAKE) --no-print-directory CC=clang CXX=clang++ BUILDDIR=build/fuzz \
 		EXTRA_CFLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all" \
 		FUZZ_ENGINE= FUZZ_LDFLAGS="-fsanitize=fuzzer,address,undefined" $(if $(filter 0,$(FUZZ_SECONDS)),fuzz-bins,fuzz-run)
