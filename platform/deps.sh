@@ -16,10 +16,22 @@ for list in "$@"; do
 	done < "$f"
 done
 
+# Installed? A bare name means the native architecture's package (with
+# check:arm64 beside it, `dpkg-query check` lists both); Architecture: all
+# packages have no arch-qualified name, so fall back to the bare one.
+native=$(dpkg --print-architecture)
+installed() {
+	local st
+	case "$1" in
+	*:*) st=$(dpkg-query -W -f='${db:Status-Status}' "$1" 2>/dev/null) ;;
+	*) st=$(dpkg-query -W -f='${db:Status-Status}' "$1:$native" 2>/dev/null) ||
+		st=$(dpkg-query -W -f='${db:Status-Status}' "$1" 2>/dev/null) ;;
+	esac
+	[ "$st" = installed ]
+}
 missing=()
 for pkg in "${want[@]}"; do
-	status=$(dpkg-query -W -f='${db:Status-Status}' "$pkg" 2>/dev/null || true)
-	[ "$status" = installed ] || missing+=("$pkg")
+	installed "$pkg" || missing+=("$pkg")
 done
 [ ${#missing[@]} -eq 0 ] && exit 0
 
