@@ -408,19 +408,10 @@ Status parse(const std::string &path, Scene &sc, int depth)
 {
 	if (depth > 8)
 		return {Error::BadInput, path + ": include nesting deeper than 8 (a cycle?)"};
-	std::string text;
-	Status rs = read_yaml_file(path, text, size_t(16) << 20);
-	if (rs.code() == Error::NotFound)
-		return {Error::NotFound, "cannot open scene " + path};
+	cv::FileStorage fs;
+	Status rs = open_yaml(path, "scene", size_t(16) << 20, "not a readable YAML file", fs);
 	if (!rs)
 		return rs;
-	cv::FileStorage fs;
-	try {
-		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
-			return {Error::BadInput, path + ": not a readable YAML file"};
-	} catch (const std::exception &e) {
-		return {Error::BadInput, path + ": " + std::string(e.what())};
-	}
 	Reader rd;
 	rd.file = path;
 	cv::FileNode root = fs.root();
@@ -524,19 +515,10 @@ Status load_scene(const std::string &path, Scene &out)
 
 Status load_faults(const std::string &path, FaultConfig &out)
 {
-	std::string text;
-	Status s = read_yaml_file(path, text, size_t(16) << 20);
-	if (s.code() == Error::NotFound)
-		return {Error::NotFound, "cannot open fault file " + path};
+	cv::FileStorage fs;
+	Status s = open_yaml(path, "fault file", size_t(16) << 20, "not a readable YAML file", fs);
 	if (!s)
 		return s;
-	cv::FileStorage fs;
-	try {
-		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
-			return {Error::BadInput, path + ": not a readable YAML file"};
-	} catch (const std::exception &e) {
-		return {Error::BadInput, path + ": " + std::string(e.what())};
-	}
 	Reader rd;
 	rd.file = path;
 	FaultConfig f;

@@ -54,19 +54,10 @@ namespace {
 Status load_pattern_nodes(const std::string &path, fringe_pattern &pat)
 {
 	auto bad = [&](const std::string &what) { return Status(Error::BadInput, path + ": " + what); };
-	std::string text;
-	Status s = read_yaml_file(path, text, size_t(1) << 20);
-	if (s.code() == Error::NotFound)
-		return {Error::NotFound, "cannot open pattern file " + path};
+	cv::FileStorage fs;
+	Status s = open_yaml(path, "pattern file", size_t(1) << 20, "not a pattern description (unreadable YAML)", fs);
 	if (!s)
 		return s;
-	cv::FileStorage fs;
-	try {
-		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
-			return bad("not a pattern description (unreadable YAML)");
-	} catch (const std::exception &) {
-		return bad("not a pattern description (unreadable YAML)");
-	}
 	if (std::string(fs["format"]) != kPatternFormat)
 		return bad("not a pattern description (format is not " + std::string(kPatternFormat) + ")");
 	if (int(fs["version"]) != kPatternFileVersion)

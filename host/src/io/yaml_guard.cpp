@@ -166,4 +166,22 @@ Status read_yaml_file(const std::string &path, std::string &text, size_t max_byt
 	return check_yaml_text(text, path);
 }
 
+Status open_yaml(const std::string &path, const std::string &kind, size_t max_bytes, const std::string &unreadable,
+		 cv::FileStorage &fs)
+{
+	std::string text;
+	Status s = read_yaml_file(path, text, max_bytes);
+	if (s.code() == Error::NotFound)
+		return {Error::NotFound, "cannot open " + kind + " " + path};
+	if (!s)
+		return s;
+	try {
+		if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
+			return {Error::BadInput, path + ": " + unreadable};
+	} catch (const std::exception &e) {
+		return {Error::BadInput, path + ": " + unreadable + " (" + e.what() + ")"};
+	}
+	return Status::ok();
+}
+
 } // namespace fringe

@@ -14,6 +14,8 @@
 
 #include <string>
 
+#include <opencv2/core/persistence.hpp>
+
 #include "core/status.hpp"
 
 namespace fringe {
@@ -26,5 +28,11 @@ Status check_yaml_text(const std::string &text, const std::string &what);
 // Error::BadInput if it is not a regular file (a device or a FIFO would
 // never end), larger than max_bytes, or fails check_yaml_text.
 Status read_yaml_file(const std::string &path, std::string &text, size_t max_bytes = size_t(256) << 20);
+
+// read_yaml_file, then fs opened on the text. A missing file is
+// Error::NotFound "cannot open <kind> <path>"; text OpenCV cannot parse is
+// Error::BadInput "<path>: <unreadable>" (with OpenCV's reason if it threw).
+Status open_yaml(const std::string &path, const std::string &kind, size_t max_bytes, const std::string &unreadable,
+		 cv::FileStorage &fs);
 
 } // namespace fringe
