@@ -347,6 +347,7 @@ static int32_t guarded_decode(const struct fringe_decode_config *c, const uint8_
 	ck_assert_int_eq(fringe_decoder_init(&dec, c), 0);
 	frame = gb_alloc(&gf, (size_t)stride * h, 0);
 	memcpy(frame, pixels, (size_t)stride * h);
+	memset(&out, 0, sizeof out);
 	img.data = frame;
 	img.width = w;
 	img.height = h;

@@ -862,6 +862,89 @@ START_TEST(test_estimate_period)
 }
 END_TEST
 
+/* Decodes a frame rendered from sp (as format) with the decoder of the
+ * default pattern; returns fringe_decode_check() and the anchored share. */
+static int check_frame(const struct frame_spec *sp, uint32_t format, double *anchored)
+{
+	struct frame_spec gen;
+	struct frame f;
+	struct frame_out fo;
+	struct fringe_decode_stats st = {0};
+	struct fringe_decode_config cfg;
+	struct fringe_decoder dec;
+	int r;
+
+	frame_make(&f, sp);
+	f.format = format;
+	frame_out_alloc(&fo, (size_t)f.width * f.height);
+	fo.o.stats = &st;
+	spec_default(&gen);
+	frame_decode_config(&gen, &cfg);
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	ck_assert_int_ge(frame_decode(&dec, &f, &fo), 0);
+	ck_assert_uint_le(st.anchored, st.proven);
+	ck_assert_uint_le(st.proven, st.fringes);
+	*anchored = st.proven ? (double)st.anchored / (double)st.proven : 0;
+	r = fringe_decode_check(&st);
+	frame_out_free(&fo);
+	frame_free(&f);
+	return r;
+}
+
+/* A frame of another colour sequence with the same period decodes into
+ * chance orders (most windows of n occur somewhere); the frame-level check
+ * refuses it, and passes the pattern's own frames. */
+START_TEST(test_foreign_sequence)
+{
+	static struct fringe_pattern k4, mirrored;
+	struct fringe_pattern_config pc = {0};
+	const struct fringe_pattern *own = pattern_1024();
+	struct frame_spec sp;
+	double a;
+	uint32_t i;
+	int r;
+
+	spec_default(&sp);
+	r = check_frame(&sp, FRINGE_FMT_RGB888, &a);
+	printf("  own pattern            anchored %.3f -> %d\n", a, r);
+	ck_assert_int_eq(r, 0);
+	ck_assert(a > 0.9);
+	sp.cam.noise = 5;
+	r = check_frame(&sp, FRINGE_FMT_RGB888, &a);
+	printf("  own pattern, 5 DN      anchored %.3f -> %d\n", a, r);
+	ck_assert_int_eq(r, 0);
+
+	/* red and blue swapped (a BGR frame read as RGB) */
+	spec_default(&sp);
+	r = check_frame(&sp, FRINGE_FMT_BGR888, &a);
+	printf("  red and blue swapped   anchored %.3f -> %d\n", a, r);
+	ck_assert_int_eq(r, FRINGE_ERR_MISMATCH);
+
+	/* k = 4, n = 3 at the same period */
+	pc.width = 1024;
+	pc.height = 768;
+	pc.k = 4;
+	pc.n = 3;
+	ck_assert_int_eq(fringe_pattern_init(&k4, &pc), 0);
+	sp.pat = &k4;
+	r = check_frame(&sp, FRINGE_FMT_RGB888, &a);
+	printf("  k 4, n 3               anchored %.3f -> %d\n", a, r);
+	ck_assert_int_eq(r, FRINGE_ERR_MISMATCH);
+
+	/* the pattern mirrored (a projector set to rear projection) */
+	mirrored = *own;
+	for (i = 0; i < own->count; i++)
+		mirrored.seq[i] = own->seq[own->count - 1 - i];
+	ck_assert_int_eq(fringe_pattern_check(&mirrored), 0);
+	sp.pat = &mirrored;
+	r = check_frame(&sp, FRINGE_FMT_RGB888, &a);
+	printf("  mirrored               anchored %.3f -> %d\n", a, r);
+	ck_assert_int_eq(r, FRINGE_ERR_MISMATCH);
+
+	ck_assert_int_eq(fringe_decode_check(NULL), FRINGE_ERR_INVAL);
+}
+END_TEST
+
 START_TEST(test_phase_correction_and_explicit_sequence)
 {
 	static struct fringe_pattern pat;
@@ -948,6 +1031,7 @@ int main(void)
 	tcase_add_test(tc, test_grey_mode);
 	tcase_add_test(tc, test_estimate_period);
 	tcase_add_test(tc, test_phase_correction_and_explicit_sequence);
+	tcase_add_test(tc, test_foreign_sequence);
 	suite_add_tcase(s, tc);
 	sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);

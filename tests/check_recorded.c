@@ -199,6 +199,7 @@ static void planes_alloc(struct planes *p, size_t n)
 	p->wrapped = malloc(n * 2);
 	p->order = malloc(n * 2);
 	ck_assert(p->phase && p->flags && p->quality && p->code && p->norm && p->wrapped && p->order);
+	memset(&p->o, 0, sizeof p->o);
 	p->o.phase_q16 = p->phase;
 	p->o.flags = p->flags;
 	p->o.quality = p->quality;

@@ -18,6 +18,8 @@ FRINGE_API const char *fringe_strerror(int err)
 		return "table or description fails its checks";
 	case FRINGE_ERR_NOFRINGE:
 		return "no usable fringes";
+	case FRINGE_ERR_MISMATCH:
+		return "fringes do not follow the pattern's colour sequence";
 	default:
 		return "unknown error";
 	}

@@ -409,6 +409,13 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 		fringe__order_line(c->pattern, dec->window_pos, fr, nf,
 				   c->edge_guard == FRINGE_EDGE_GUARD_OFF ? 0u : c->edge_guard,
 				   (int32_t *)(void *)(ws + l->cand), ws + l->bp);
+		if (out->stats) {
+			out->stats->fringes += nf;
+			for (fi = 0; fi < nf; fi++) {
+				out->stats->proven += fr[fi].proven;
+				out->stats->anchored += fr[fi].anchored;
+			}
+		}
 	}
 
 	if (c->orientation == FRINGE_VERTICAL) {
@@ -515,6 +522,13 @@ FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const s
 	for (line = line0; line < line1; line++)
 		total += decode_line(dec, &cls, img, line, (uint8_t *)work, &l, out);
 	return total;
+}
+
+FRINGE_API int fringe_decode_check(const struct fringe_decode_stats *stats)
+{
+	if (!stats)
+		return FRINGE_ERR_INVAL;
+	return stats->anchored * 2 < stats->proven ? FRINGE_ERR_MISMATCH : 0;
 }
 
 /* --- period estimate ----------------------------------------------------- */

@@ -199,6 +199,7 @@ struct fringe__fringe {
 	uint8_t good;      /* plausible width and modulation */
 	uint8_t state;     /* chain state (internal) */
 	uint8_t proven, edge, partial;
+	uint8_t anchored;  /* proven by a streak of >= 2n matching fringes (see order.c, 3.) */
 	uint8_t shaped;    /* complete, both halves modulated, a sinusoid's share of
 			      bright pixels: a real fringe of any width (a steep face) */
 	uint8_t half_mod;  /* bit 0: rising half (trough -> peak) present and modulated,

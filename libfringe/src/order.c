@@ -48,6 +48,11 @@
  *    valid. The fragments beyond the end extrema of a line are proven the
  *    same way from their neighbour and their colour.
  *    Everything else is left unknown, never guessed.
+ *    A streak of n is proof only if the frame shows this pattern: with
+ *    another sequence (or swapped channels, a mirrored image) most windows
+ *    of n still occur somewhere, so chance streaks of n to n + 3 are common.
+ *    Fringes in streaks of at least 2n are marked anchored; the frame-level
+ *    check (fringe_decode_check) asks that most proven fringes be.
  * 4. Edge guard. Where D changes between two good fringes (a depth edge
  *    inside the fringe train) the change could sit anywhere among the
  *    fringes that match both offsets: the cut is widened over them, and the
@@ -141,6 +146,19 @@ static uint32_t candidates(const struct fringe_pattern *pat, const uint16_t *win
 }
 
 /* Width change of more than 30 % between fringes a and b (both complete). */
+/* Proves the streak of len matching fringes ending before fringe end. */
+static void prove_streak(struct fringe__fringe *fr, uint32_t end, uint32_t len, uint32_t n)
+{
+	uint32_t i;
+
+	if (len < n)
+		return;
+	for (i = end - len; i < end; i++) {
+		fr[i].proven = 1;
+		fr[i].anchored = len >= 2 * n;
+	}
+}
+
 static bool width_jump(const struct fringe__fringe *a, const struct fringe__fringe *b)
 {
 	uint32_t wa = a->j1 - a->j0, wb = b->j1 - b->j0;
@@ -157,6 +175,7 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 	for (f = 0; f < nf; f++) {
 		fr[f].order = -1;
 		fr[f].proven = 0;
+		fr[f].anchored = 0;
 		fr[f].edge = 0;
 	}
 	/* 1. candidates */
@@ -243,18 +262,14 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 		bool match = f < nf && matches(pat, &fr[f], fr[f].order);
 
 		if (match && streak > 0 && fr[f].state != fr[f - 1].state) {
-			if (streak >= n)
-				for (i = f - streak; i < f; i++)
-					fr[i].proven = 1;
+			prove_streak(fr, f, streak, n);
 			streak = 0;
 		}
 		if (match) {
 			streak++;
 			continue;
 		}
-		if (streak >= n)
-			for (i = f - streak; i < f; i++)
-				fr[i].proven = 1;
+		prove_streak(fr, f, streak, n);
 		streak = 0;
 	}
 	/* ... and fringes bracketed by proven ones of the same state: good ones

@@ -79,6 +79,15 @@ png(f'{T}/flat_pattern.png', 1024, 768, 2, 8, lambda x, y: (255, 255, 255))
 PYEOF
 "$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern flat_pattern.png --out unlit || die "sim flat"
 cp good/frame.png good.png
+# Frames of the right period that are not the pattern's: red and blue swapped
+# (a BGR frame read as RGB), the pattern mirrored (rear projection).
+$PY - <<'PYEOF' || die "swapped and mirrored"
+from PIL import Image, ImageOps
+r, g, b = Image.open('good.png').convert('RGB').split()
+Image.merge('RGB', (b, g, r)).save('swapped.png')
+ImageOps.mirror(Image.open('pat/pattern.png').convert('RGB')).save('mirrored_pattern.png')
+PYEOF
+"$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern mirrored_pattern.png --out mirrored || die "sim mirrored"
 head -c 2000 good.png > truncated.png
 : > empty.png
 $PY -c "import sys; b=bytearray(open('good.png','rb').read()); b[len(b)//2:len(b)//2+64]=bytes(64); open('corrupt.png','wb').write(b)"
@@ -156,8 +165,9 @@ row fringe-less-ramp          5 "no pixel"         "$(D nofr)" -- dec nofr nofri
 row fringe-less-lit           5 "no pixel"         "$(D unlit)" -- dec unlit unlit/frame.png
 row noise-only                5 "no pixel"         "$(D noise)" -- dec noise noise.png
 row other-pattern-period      5 "another pattern"       "$(D o12)" -- dec o12 other12/frame.png
-# Known gap: a k = 4 frame keeps the period; a few pixels decode (see the report).
-row gap:other-pattern-k4n3    5 ""                 "$(D ok4)" -- dec ok4 otherk4/frame.png
+row other-pattern-k4n3        5 "colour sequence"  "$(D ok4)" -- dec ok4 otherk4/frame.png
+row red-blue-swapped          5 "colour sequence"  "$(D swap)" -- dec swap swapped.png
+row mirrored-pattern          5 "colour sequence"  "$(D mirr)" -- dec mirr mirrored/frame.png
 row keep-going-mixed          4 "1 of 2"           "-" -- dec mixed --keep-going good.png empty.png
 
 echo "bad_input: calibration files"

@@ -41,6 +41,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	struct fringe_decode_config cfg;
 	struct fringe_image img;
 	struct fringe_decode_out out;
+	struct fringe_decode_stats split_stats, whole_stats;
 	int16_t corr[FRINGE_PHASE_CORR_SIZE];
 	uint32_t w, h, bpp, stride, fmt, npx, split, period_q16 = 0;
 	const uint8_t *px;
@@ -103,7 +104,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	cfg.height = h;
 	cfg.orientation = (data[3] >> 1) & 1u;
 	cfg.period_q16 = ((uint32_t)data[4] << 8 | data[5]) << 8;
-	cfg.demod = (data[3] >> 2) & 3u;
+	cfg.demod = (data[3] & 32u) ? FRINGE_DEMOD_THESIS : (data[3] >> 2) & 3u;
 	cfg.sigma_q16 = (uint32_t)data[6] << 8;
 	cfg.prominence_u8 = data[7];
 	cfg.modulation_min = data[8];
@@ -133,11 +134,26 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	work = xmalloc(ws);
 	/* Two calls over a split of the lines: any split must be accepted. */
 	split = (uint32_t)(((uint64_t)data[14] * dec.lines) >> 8);
+	memset(&split_stats, 0, sizeof split_stats);
+	memset(&whole_stats, 0, sizeof whole_stats);
+	out.stats = &split_stats;
 	r = fringe_decode_lines(&dec, &img, 0, split, work, ws, &out);
 	if (r >= 0) {
 		int32_t r2 = fringe_decode_lines(&dec, &img, split, dec.lines, work, ws, &out);
+		int32_t whole;
 		if (r2 < 0 || (uint64_t)r + (uint64_t)r2 > npx)
 			FUZZ_FAIL("if (r2 < 0 || (uint64_t)r + (uint64_t)r2 > npx)");
+		/* One call over every line: the same count and the same evidence. */
+		out.stats = &whole_stats;
+		whole = fringe_decode_lines(&dec, &img, 0, dec.lines, work, ws, &out);
+		if (whole != r + r2 || memcmp(&whole_stats, &split_stats, sizeof whole_stats) != 0)
+			FUZZ_FAIL("a split of the lines changed the valid count or the stats");
+		if (whole_stats.anchored > whole_stats.proven || whole_stats.proven > whole_stats.fringes ||
+		    (cfg.mode == FRINGE_MODE_GREY && whole_stats.fringes != 0))
+			FUZZ_FAIL("stats out of order: anchored <= proven <= fringes, none in grey mode");
+		r = fringe_decode_check(&whole_stats);
+		if (r != 0 && r != FRINGE_ERR_MISMATCH)
+			FUZZ_FAIL("fringe_decode_check returns 0 or FRINGE_ERR_MISMATCH");
 		/* Invariants of the planes: valid pixels carry a phase, invalid ones none. */
 		for (i = 0; i < npx; i++) {
 			if ((out.flags[i] & FRINGE_PX_VALID) && out.phase_q16[i] == FRINGE_PHASE_INVALID)

@@ -107,7 +107,8 @@ Status run(const Args &a)
 		j.begin_object().str("frame", f).boolean("ok", s.is_ok());
 		if (s) {
 			ok++;
-			j.str("out", dir).integer("valid_pixels", r.decode.valid).integer("points", long(sum.vertices));
+			j.str("out", dir);
+			result_json(j, r, sum);
 			progress(a, "decode: [" + std::to_string(i + 1) + "/" + std::to_string(frames.size()) + "] " + f +
 					    ": " + std::to_string(sum.vertices) + " points -> " + dir);
 		} else {

@@ -78,6 +78,14 @@ Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &op
 	return write_outputs(r, opt, dir, written, summary);
 }
 
+void result_json(Json &j, const ScanResult &r, const OutputSummary &sum)
+{
+	const fringe_decode_stats &st = r.decode.stats;
+
+	j.integer("valid_pixels", r.decode.valid).integer("points", long(sum.vertices));
+	j.num("anchored", st.proven ? double(st.anchored) / double(st.proven) : 0.0);
+}
+
 void report_errors(const Args &a, const std::string &name, const HeightErrors &e, Json *j)
 {
 	char line[256];

@@ -36,6 +36,11 @@ Status open_calibrated_head(const Args &a, Board &board, Calibrated &c, ScanOpti
 Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &opt, const std::string &dir,
 		     std::vector<std::string> *written, OutputSummary *summary);
 
+// The counts of a finished result for the JSON summary: valid_pixels,
+// points, and anchored (the share of proven fringes in runs of 2n that
+// follow the sequence: near 1 for a clean frame, refused below 0.5).
+void result_json(Json &j, const ScanResult &r, const OutputSummary &sum);
+
 // Prints errors as text (stderr) and adds them to j (if given) as an object.
 void report_errors(const Args &a, const std::string &name, const HeightErrors &e, Json *j);
 

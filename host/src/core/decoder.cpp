@@ -64,10 +64,13 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 	}
 	const uint32_t lines = dec_->lines;
 	std::vector<int32_t> res(threads_, 0);
+	std::vector<fringe_decode_stats> stats(threads_, fringe_decode_stats{});
 	auto band = [&](unsigned t) {
 		uint32_t l0 = static_cast<uint32_t>(uint64_t(lines) * t / threads_);
 		uint32_t l1 = static_cast<uint32_t>(uint64_t(lines) * (t + 1) / threads_);
-		res[t] = fringe_decode_lines(dec_.get(), &img, l0, l1, work_[t].data(), work_size_, &o);
+		fringe_decode_out ot = o;
+		ot.stats = &stats[t];
+		res[t] = fringe_decode_lines(dec_.get(), &img, l0, l1, work_[t].data(), work_size_, &ot);
 	};
 	if (threads_ == 1) {
 		band(0);
@@ -80,11 +83,25 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 			th.join();
 	}
 	out.valid = 0;
-	for (int32_t r : res) {
-		if (r < 0)
-			return {r == FRINGE_ERR_FORMAT ? Error::BadInput : Error::Internal,
-				std::string("decode: ") + fringe_strerror(r)};
-		out.valid += r;
+	out.stats = fringe_decode_stats{};
+	for (unsigned t = 0; t < threads_; t++) {
+		if (res[t] < 0)
+			return {res[t] == FRINGE_ERR_FORMAT ? Error::BadInput : Error::Internal,
+				std::string("decode: ") + fringe_strerror(res[t])};
+		out.valid += res[t];
+		out.stats.fringes += stats[t].fringes;
+		out.stats.proven += stats[t].proven;
+		out.stats.anchored += stats[t].anchored;
+	}
+	if (fringe_decode_check(&out.stats) == FRINGE_ERR_MISMATCH) {
+		const fringe_pattern &p = *c.pattern;
+		return {Error::NoFringes,
+			"decode: the fringes do not follow this calibration's colour sequence (k " + std::to_string(p.k) +
+				", n " + std::to_string(p.n) + "): " +
+				std::to_string(int(100.0 * double(out.stats.anchored) / double(out.stats.proven) + 0.5)) +
+				" % of those decoded lie in runs of " + std::to_string(2 * p.n) +
+				" or more that do, a frame of it has over half: another pattern, red and blue swapped, "
+				"or a mirrored image?"};
 	}
 	return Status::ok();
 }

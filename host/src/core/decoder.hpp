@@ -22,6 +22,7 @@ struct DecodeResult {
 	cv::Mat wrapped;  // CV_16UC1 wrapped phase, turn16
 	cv::Mat order;    // CV_16UC1 fringe order
 	long valid = 0;   // number of valid pixels
+	fringe_decode_stats stats{}; // evidence behind the orders (colour mode), whole frame
 };
 
 class Decoder {

@@ -49,7 +49,9 @@ enum fringe_err {
 	FRINGE_ERR_RANGE = -34,    /* a configuration the De Bruijn sequence cannot address */
 	FRINGE_ERR_FORMAT = -71,   /* an unknown pixel format */
 	FRINGE_ERR_CORRUPT = -84,  /* a table or description that fails its own checks */
-	FRINGE_ERR_NOFRINGE = -61  /* no usable fringes in the input */
+	FRINGE_ERR_NOFRINGE = -61, /* no usable fringes in the input */
+	FRINGE_ERR_MISMATCH = -74  /* fringes that do not follow the pattern's colour sequence (another
+				      pattern, swapped colour channels, a mirrored image) */
 };
 
 /* Returns a static, human-readable string for a FRINGE_* code. */

@@ -99,6 +99,17 @@ enum fringe_px_flag {
 #define FRINGE_PHASE_INVALID 0xFFFFFFFFu
 #define FRINGE_ORDER_UNKNOWN 0xFFFFu
 
+/* Evidence behind the orders of a decode, in fringes summed over lines (a
+ * fringe crossing 100 lines counts 100). fringe_decode_lines() adds to it and
+ * never resets it, so counters summed over any split of the lines give the
+ * frame's; give each thread its own. */
+struct fringe_decode_stats {
+	uint64_t fringes;  /* fringes found (complete, partial and cut ones) */
+	uint64_t proven;   /* of them, with a proven order */
+	uint64_t anchored; /* of those, in a run of at least 2n consecutive fringes that follow the
+			      sequence; in a frame of another sequence almost none are */
+};
+
 /* Output planes: each width * height elements, row-major in camera
  * coordinates (whatever the orientation); only the lines decoded are
  * written. Every pointer may be NULL if that plane is not wanted.
@@ -114,6 +125,7 @@ struct fringe_decode_out {
 	uint16_t *norm_q15;        /* normalised intensity N */
 	uint16_t *wrapped_turn16;  /* wrapped phase phi */
 	uint16_t *order;           /* fringe order K, FRINGE_ORDER_UNKNOWN where undecoded */
+	struct fringe_decode_stats *stats; /* optional, added to (see above); not touched in grey mode */
 };
 
 /* Filter taps at most (the kernel covers +- 3 sigma). */
@@ -149,6 +161,16 @@ FRINGE_API size_t fringe_decode_workspace_size(const struct fringe_decoder *dec)
 FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const struct fringe_image *img,
 				       uint32_t line0, uint32_t line1, void *work, size_t work_size,
 				       const struct fringe_decode_out *out);
+
+/* Judges a whole frame's stats (colour mode). A run of n fringes matching the
+ * sequence proves an order only if the frame shows this pattern: a frame of
+ * another sequence, with red and blue swapped or mirrored, still matches most
+ * windows of n somewhere, but rarely a run of 2n. Returns FRINGE_ERR_MISMATCH
+ * when fewer than half the proven fringes are anchored (then no height of
+ * the frame can be trusted), else 0 (also when nothing is proven: the count
+ * fringe_decode_lines() returns tells that). Lines must show at least 2n
+ * complete fringes for a frame to pass. */
+FRINGE_API int fringe_decode_check(const struct fringe_decode_stats *stats);
 
 /* Estimates the fringe period along the coding direction (camera px, 16.16)
  * from the spacing of the extrema of V over every line of img, as the median
