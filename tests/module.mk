@@ -141,8 +141,10 @@ FUZZ_SECONDS ?= 60
 FUZZ_ONLY ?=
 FUZZ_ARGS ?=
 FUZZ_RUN_NAMES := $(if $(FUZZ_ONLY),$(filter $(FUZZ_ONLY:%=fuzz_%),$(FUZZ_NAMES)),$(FUZZ_NAMES))
+FUZZ_UNKNOWN := $(filter-out $(FUZZ_NAMES),$(FUZZ_ONLY:%=fuzz_%))
 ## fuzz: build the fuzz targets with clang's libFuzzer + ASan and fuzz each for FUZZ_SECONDS (default 60; FUZZ_ONLY=names)
 fuzz:
+	$(if $(FUZZ_UNKNOWN),$(error FUZZ_ONLY: no target $(FUZZ_UNKNOWN:fuzz_%=%); the targets are $(FUZZ_NAMES:fuzz_%=%)))
 	$(Q)platform/deps.sh fuzz $(PLATFORM) test
 	$(Q)$(MAKE) --no-print-directory CC=clang CXX=clang++ BUILDDIR=build/fuzz \
 		EXTRA_CFLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all" \
