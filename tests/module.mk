@@ -211,3 +211,6 @@ emulated-head:
 # Keep the fuzz targets' objects (make would delete them as intermediates and
 # relink every target on the next run).
 .SECONDARY: $(FUZZ_NAMES:%=$(B)/tests/fuzz/%.o) $(B)/tests/fuzz/replay_main.o
+# header dependencies of the fuzz targets and the benchmark (without them a
+# changed header left their objects stale)
+-include $(FUZZ_NAMES:%=$(B)/tests/fuzz/%.d) $(B)/tests/fuzz/replay_main.d $(B)/tests/bench/bench_decode.d

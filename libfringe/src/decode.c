@@ -10,6 +10,7 @@
 #define DEFAULT_PROMINENCE 8
 #define DEFAULT_MODULATION_MIN 16
 #define DEFAULT_SATURATION_MAX 254
+#define HUE_MIXED 0xFE /* hue_code[] entry: classify this bin's pixels exactly */
 
 static uint32_t bpp_of(uint32_t format)
 {
@@ -72,6 +73,14 @@ FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct frin
 	c->classify.sat_min = cls.sat_min;
 	c->classify.val_min = cls.val_min;
 	c->classify.max_dist_turn16 = cls.max_dist;
+	/* the hue-only class of each bin (S and V pass any threshold at 255) */
+	for (i = 0; i < FRINGE_HUE_BINS; i++) {
+		uint8_t code0 = fringe__classify(&cls, (uint16_t)(i << 6), 255, 255);
+
+		for (j = 1; j < 64u && fringe__classify(&cls, (uint16_t)((i << 6) + j), 255, 255) == code0; j++)
+			;
+		dec->hue_code[i] = j < 64u ? HUE_MIXED : code0;
+	}
 	dec->windows = fringe__ipow(pat->k, pat->n);
 	for (i = 0; i < dec->windows; i++)
 		dec->window_pos[i] = 0xFFFF;
@@ -202,10 +211,13 @@ static void gather(const struct fringe_decoder *dec, const struct fringe__classi
 			uint16_t h;
 			uint8_t s, vv;
 
+			uint8_t k;
+
 			fringe__hsv(p[ri], p[1], p[bi], &h, &s, &vv);
 			v[j] = vv;
 			pflag[j] = vv >= sat;
-			code[j] = fringe__classify(cls, h, s, vv);
+			k = s < cls->sat_min || vv < cls->val_min ? FRINGE_CODE_UNKNOWN : dec->hue_code[h >> 6];
+			code[j] = k == HUE_MIXED ? fringe__classify(cls, h, s, vv) : k;
 		}
 	}
 	pad_ends(v_pad, len, r);
@@ -381,12 +393,116 @@ static int32_t corrected(const int16_t *corr, uint32_t w)
 	return (int32_t)w + a + (((b - a) * (int32_t)fr + 128) >> 8);
 }
 
+/* Writes line's pixels into the output planes and returns its valid count.
+ * Outside [jf, je) (before the first or after the last extremum) a pixel is
+ * EDGE. Inside, it belongs to the first fringe whose end is beyond it, if it
+ * lies in [j0, j1); it has that fringe's order when the fringe is proven
+ * (only its valid half when the fringe is cut) and its own colour, where
+ * classified away from the troughs, agrees with the fringe's. */
+static int32_t write_line(const struct fringe_decoder *dec, uint32_t line, uint32_t jf, uint32_t je,
+			  const struct fringe__fringe *fr, uint32_t nf, const uint8_t *code, const uint8_t *pflag,
+			  const uint8_t *mod, const uint16_t *wrapped, const uint16_t *norm,
+			  const struct fringe_decode_out *out)
+{
+	const struct fringe_decode_config *c = &dec->cfg;
+	/* local copies: the compiler cannot know that the planes do not alias *out */
+	uint32_t *o_phase = out->phase_q16;
+	uint8_t *o_flags = out->flags, *o_quality = out->quality, *o_code = out->code;
+	uint16_t *o_norm = out->norm_q15, *o_wrapped = out->wrapped_turn16, *o_order = out->order;
+	const int16_t *corr = c->phase_corr_turn16;
+	uint32_t len = dec->line_len, kk = c->classify.k, mod_min = c->modulation_min, j, fi = 0;
+	uint32_t f_end = 0, v_lo = 0, v_hi = 0, f_order = FRINGE_ORDER_UNKNOWN, f_code = 0, f_edge = 0;
+	bool grey = c->mode == FRINGE_MODE_GREY;
+	size_t o, istep;
+	int32_t valid = 0;
+
+	if (c->orientation == FRINGE_VERTICAL) {
+		o = (size_t)line * c->width;
+		istep = 1;
+	} else {
+		o = line;
+		istep = c->width;
+	}
+	for (j = 0; j < len; j++, o += istep) {
+		uint32_t fl = 0, ph = FRINGE_PHASE_INVALID, ord = FRINGE_ORDER_UNKNOWN, q = 0, w = 0, n = 0;
+
+		if (pflag[j])
+			fl |= FRINGE_PX_SATURATED;
+		if (j < jf || j >= je) {
+			fl |= FRINGE_PX_EDGE;
+		} else {
+			q = mod[j];
+			w = wrapped[j];
+			n = norm[j];
+			if (q < mod_min)
+				fl |= FRINGE_PX_DARK;
+			if (!grey) {
+				if (nf && (j == jf || (j >= f_end && fi + 1 < nf))) {
+					const struct fringe__fringe *f;
+
+					while (fi + 1 < nf && j >= fr[fi].j1)
+						fi++;
+					f = &fr[fi];
+					f_end = f->j1;
+					/* the pixels with the fringe's order: [v_lo, v_hi) */
+					v_lo = v_hi = 0;
+					if (f->proven) {
+						v_lo = f->only == 2 ? f->jm : f->j0;
+						v_hi = f->only == 1 ? f->jm : f->j1;
+					}
+					f_order = (uint32_t)f->order;
+					f_code = f->code;
+					f_edge = f->edge ? FRINGE_PX_EDGE : 0u;
+				}
+				if (j < v_lo || j >= v_hi) {
+					fl |= FRINGE_PX_NO_ORDER;
+				} else {
+					ord = f_order;
+					fl |= f_edge;
+					/* pixel-level colour check away from the troughs */
+					if (code[j] < kk && code[j] != f_code && n >= 8192)
+						fl |= FRINGE_PX_NO_ORDER;
+				}
+			}
+		}
+		if (fl == 0) {
+			int64_t a = ((int64_t)(grey ? 0u : ord) << 16) + corrected(corr, w);
+
+			if (grey) /* the wrapped phase stays wrapped (decode.h: < 65536) after the correction */
+				a &= 0xFFFF;
+			if (a >= 0 && a < (int64_t)FRINGE_PHASE_INVALID) {
+				fl = FRINGE_PX_VALID;
+				ph = (uint32_t)a;
+				w = (uint32_t)a & 0xFFFFu;
+				valid++;
+			} else {
+				fl = FRINGE_PX_EDGE;
+			}
+		}
+		if (o_phase)
+			o_phase[o] = ph;
+		if (o_flags)
+			o_flags[o] = (uint8_t)fl;
+		if (o_quality)
+			o_quality[o] = (uint8_t)q;
+		if (o_code)
+			o_code[o] = code[j];
+		if (o_norm)
+			o_norm[o] = (uint16_t)n;
+		if (o_wrapped)
+			o_wrapped[o] = (uint16_t)w;
+		if (o_order)
+			o_order[o] = (uint16_t)ord;
+	}
+	return valid;
+}
+
 static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe__classifier *cls,
 			   const struct fringe_image *img, uint32_t line, uint8_t *ws, const struct layout *l,
 			   const struct fringe_decode_out *out)
 {
 	const struct fringe_decode_config *c = &dec->cfg;
-	uint32_t len = dec->line_len, ne, nf = 0, j, jf, je, fi, kk = c->classify.k;
+	uint32_t len = dec->line_len, ne, nf = 0, jf, je, fi;
 	uint8_t *v_pad = ws + l->v_pad, *code = ws + l->code, *pflag = ws + l->pflag, *mod = ws + l->mod;
 	uint16_t *vf = (uint16_t *)(void *)(ws + l->vf), *norm = (uint16_t *)(void *)(ws + l->norm);
 	uint16_t *wrapped = (uint16_t *)(void *)(ws + l->wrapped), *ext_val = (uint16_t *)(void *)(ws + l->ext_val);
@@ -394,8 +510,6 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 	uint8_t *ext_max = ws + l->ext_max;
 	struct fringe__fringe *fr = (struct fringe__fringe *)(void *)(ws + l->fr);
 	bool grey = c->mode == FRINGE_MODE_GREY;
-	size_t idx0, istep;
-	int32_t valid = 0;
 
 	gather(dec, grey ? NULL : cls, img, line, v_pad, code, pflag);
 	fringe__filter_q8(v_pad, len, dec->kernel_q15, dec->taps, (uint32_t *)(void *)(ws + l->acc), vf);
@@ -418,74 +532,7 @@ static int32_t decode_line(const struct fringe_decoder *dec, const struct fringe
 		}
 	}
 
-	if (c->orientation == FRINGE_VERTICAL) {
-		idx0 = (size_t)line * c->width;
-		istep = 1;
-	} else {
-		idx0 = line;
-		istep = c->width;
-	}
-	fi = 0;
-	for (j = 0; j < len; j++) {
-		size_t o = idx0 + j * istep;
-		uint32_t fl = 0, ph = FRINGE_PHASE_INVALID, ord = FRINGE_ORDER_UNKNOWN;
-		bool inside = j >= jf && j < je;
-		uint32_t q = inside ? mod[j] : 0, w = inside ? wrapped[j] : 0, n = inside ? norm[j] : 0;
-
-		if (!inside)
-			fl |= FRINGE_PX_EDGE;
-		if (pflag[j])
-			fl |= FRINGE_PX_SATURATED;
-		if (inside && q < c->modulation_min)
-			fl |= FRINGE_PX_DARK;
-		if (!grey && inside) {
-			const struct fringe__fringe *f;
-
-			while (fi + 1 < nf && j >= fr[fi].j1)
-				fi++;
-			f = nf ? &fr[fi] : NULL;
-			if (!f || j < f->j0 || j >= f->j1 || !f->proven || (f->only == 1 && j >= f->jm) ||
-			    (f->only == 2 && j < f->jm)) {
-				fl |= FRINGE_PX_NO_ORDER;
-			} else {
-				ord = (uint32_t)f->order;
-				if (f->edge)
-					fl |= FRINGE_PX_EDGE;
-				/* pixel-level colour check away from the troughs */
-				if (code[j] < kk && code[j] != f->code && n >= 8192)
-					fl |= FRINGE_PX_NO_ORDER;
-			}
-		}
-		if (fl == 0) {
-			int64_t a = ((int64_t)(grey ? 0u : ord) << 16) + corrected(c->phase_corr_turn16, w);
-
-			if (grey) /* the wrapped phase stays wrapped (decode.h: < 65536) after the correction */
-				a &= 0xFFFF;
-			if (a >= 0 && a < (int64_t)FRINGE_PHASE_INVALID) {
-				fl = FRINGE_PX_VALID;
-				ph = (uint32_t)a;
-				w = (uint32_t)a & 0xFFFFu;
-				valid++;
-			} else {
-				fl = FRINGE_PX_EDGE;
-			}
-		}
-		if (out->phase_q16)
-			out->phase_q16[o] = ph;
-		if (out->flags)
-			out->flags[o] = (uint8_t)fl;
-		if (out->quality)
-			out->quality[o] = (uint8_t)q;
-		if (out->code)
-			out->code[o] = code[j];
-		if (out->norm_q15)
-			out->norm_q15[o] = (uint16_t)n;
-		if (out->wrapped_turn16)
-			out->wrapped_turn16[o] = (uint16_t)w;
-		if (out->order)
-			out->order[o] = (uint16_t)ord;
-	}
-	return valid;
+	return write_line(dec, line, jf, je, fr, nf, code, pflag, mod, wrapped, norm, out);
 }
 
 FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const struct fringe_image *img,

@@ -157,7 +157,9 @@ static void segment_extrema(const uint16_t *norm, uint32_t j0, uint32_t j1, int3
 #endif
 #define END_N_MAX 24576 /* 0.75 in Q15 (measured: 0.9 doubled the max error of the grey-mode test) */
 
-static uint32_t norm_of(uint32_t v, uint32_t U, uint32_t L, uint32_t modv, uint32_t recip)
+/* N of filtered value v between L and U, Q15, clamped; recip = 2^31 / (U - L)
+ * ((V - L) < U - L keeps the product below 2^31) */
+static inline uint32_t norm_of(uint32_t v, uint32_t U, uint32_t L, uint32_t modv, uint32_t recip)
 {
 	if (v <= L || modv == 0)
 		return 0;
@@ -175,7 +177,7 @@ static void end_half(const uint16_t *vf_q8, uint32_t *pj0, uint32_t *pj1, bool l
 		     uint32_t U, uint32_t L, bool rising, uint32_t method, uint16_t *norm_q15, uint16_t *wrapped_turn16,
 		     uint8_t *mod)
 {
-	uint32_t j, v, n, modv = U > L ? U - L : 0, mod8 = FRINGE__MIN((modv + 128u) >> 8, 255u);
+	uint32_t j, n, modv = U > L ? U - L : 0, mod8 = FRINGE__MIN((modv + 128u) >> 8, 255u);
 	uint32_t recip = modv ? (1u << 31) / modv : 0, base = rising ? 0 : 32768u, half, j0 = *pj0, j1 = *pj1;
 	uint32_t away, last = 0, i;
 	uint64_t rl = ((uint64_t)32768 << 16) / (uint64_t)hw;
@@ -198,13 +200,7 @@ static void end_half(const uint16_t *vf_q8, uint32_t *pj0, uint32_t *pj1, bool l
 	for (j = j0; j < j1; j++) {
 		int32_t dx = (int32_t)(j << 8) - p; /* signed distance from the extremum, px * 256 */
 
-		v = vf_q8[j];
-		if (v <= L || modv == 0)
-			n = 0;
-		else if (v >= U)
-			n = 32768;
-		else
-			n = ((v - L) * recip + 32768u) >> 16;
+		n = norm_of(vf_q8[j], U, L, modv, recip);
 		norm_q15[j] = (uint16_t)n;
 		mod[j] = (uint8_t)mod8;
 		if (method == FRINGE_DEMOD_LINEAR || END_BY_POSITION) {
@@ -224,7 +220,7 @@ void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_
 			const uint8_t *is_max, uint32_t count, uint32_t method, uint32_t zone_turn16, uint16_t *norm_q15,
 			uint16_t *wrapped_turn16, uint8_t *mod, uint32_t *j_first, uint32_t *j_end)
 {
-	uint32_t m, j, j0, j1, U, L, modv, recip, base, v, n, mod8;
+	uint32_t m, j, j0, j1, U, L, modv, recip, base, n, mod8;
 	int32_t p0, p1;
 	bool rising;
 	uint64_t rl;
@@ -250,15 +246,19 @@ void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_
 		/* 2^31 / (U - L): (V - L) < U - L keeps the product below 2^31 */
 		recip = modv ? (1u << 31) / modv : 0;
 		base = rising ? 0 : 32768u;
+		if (method == FRINGE_DEMOD_ACOS || method == FRINGE_DEMOD_THESIS) {
+			/* one pass: N, then the phase from it */
+			for (j = j0; j < j1; j++) {
+				n = norm_of(vf_q8[j], U, L, modv, recip);
+				norm_q15[j] = (uint16_t)n;
+				mod[j] = (uint8_t)mod8;
+				wrapped_turn16[j] = (uint16_t)FRINGE__MIN(
+					base + fringe__acos_half_turn16(rising ? n : 32768u - n), 65535u);
+			}
+			continue;
+		}
 		for (j = j0; j < j1; j++) {
-			v = vf_q8[j];
-			if (v <= L || modv == 0)
-				n = 0;
-			else if (v >= U)
-				n = 32768;
-			else
-				n = ((v - L) * recip + 32768u) >> 16;
-			norm_q15[j] = (uint16_t)n;
+			norm_q15[j] = (uint16_t)norm_of(vf_q8[j], U, L, modv, recip);
 			mod[j] = (uint8_t)mod8;
 		}
 		if (method == FRINGE_DEMOD_LINEAR) {
@@ -267,11 +267,6 @@ void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_
 				wrapped_turn16[j] = (uint16_t)FRINGE__MIN(base + ramp((j << 8) - (uint32_t)p0, rl), 65535u);
 		} else if (method == FRINGE_DEMOD_EXTREMA) {
 			segment_extrema(norm_q15, j0, j1, p0, p1, rising, zone_turn16, base, wrapped_turn16);
-		} else {
-			for (j = j0; j < j1; j++) {
-				n = rising ? norm_q15[j] : 32768u - norm_q15[j];
-				wrapped_turn16[j] = (uint16_t)FRINGE__MIN(base + fringe__acos_half_turn16(n), 65535u);
-			}
 		}
 	}
 	if (*j_end <= *j_first || count < 2)

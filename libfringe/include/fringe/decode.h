@@ -131,6 +131,9 @@ struct fringe_decode_out {
 /* Filter taps at most (the kernel covers +- 3 sigma). */
 #define FRINGE_MAX_TAPS 63
 
+/* Hue bins of the decoder's colour look-up (64 turn16 each). */
+#define FRINGE_HUE_BINS 1024
+
 /* Decoder state: private fields, filled by fringe_decoder_init(). */
 struct fringe_decoder {
 	struct fringe_decode_config cfg;
@@ -140,6 +143,8 @@ struct fringe_decoder {
 	uint16_t kernel_q15[FRINGE_MAX_TAPS];  /* Gaussian taps, sum 32768 */
 	uint32_t windows;                      /* k^n */
 	uint16_t window_pos[FRINGE_MAX_WINDOWS]; /* window code (base-k number) -> fringe index, or 0xFFFF */
+	uint8_t hue_code[FRINGE_HUE_BINS];     /* hue >> 6 -> the code of every hue in the bin, or 0xFE
+						  where a class boundary crosses it (classified exactly) */
 };
 
 /* Validates cfg and prepares dec; dec->cfg then holds cfg with every
