@@ -145,7 +145,6 @@ static uint32_t candidates(const struct fringe_pattern *pat, const uint16_t *win
 	return ns;
 }
 
-/* Width change of more than 30 % between fringes a and b (both complete). */
 /* Proves the streak of len matching fringes ending before fringe end. */
 static void prove_streak(struct fringe__fringe *fr, uint32_t end, uint32_t len, uint32_t n)
 {
@@ -159,6 +158,7 @@ static void prove_streak(struct fringe__fringe *fr, uint32_t end, uint32_t len, 
 	}
 }
 
+/* Width change of more than 30 % between fringes a and b (both complete). */
 static bool width_jump(const struct fringe__fringe *a, const struct fringe__fringe *b)
 {
 	uint32_t wa = a->j1 - a->j0, wb = b->j1 - b->j0;
