@@ -945,6 +945,81 @@ START_TEST(test_foreign_sequence)
 }
 END_TEST
 
+/* The decoder's hue table (hue >> 6 -> code) agrees with the exact
+ * classifier on every hue of every bin it does not leave to it, for the
+ * default centres and for odd ones (narrow classes, centres close together,
+ * six colours). */
+START_TEST(test_hue_table)
+{
+	static const struct {
+		uint8_t k;
+		uint16_t centre[6];
+		uint16_t max_dist;
+	} cases[] = {
+		{0, {0}, 0},                                        /* the pattern's defaults */
+		{3, {0, 21845, 43691}, 10},                         /* narrow: 10 turn16 either side */
+		{3, {100, 130, 40000}, 0},                          /* two centres 30 turn16 apart */
+		{6, {0, 10923, 21845, 32768, 43691, 54613}, 0},     /* six colours */
+		{2, {65500, 40}, 65535},                            /* across the wrap, no distance limit */
+	};
+	static uint16_t hue[65536];
+	static uint8_t sat[65536], val[65536], exact[65536];
+	const struct fringe_pattern *pat = pattern_1024();
+	static struct fringe_pattern pat6;
+	struct fringe_pattern_config pc = {0};
+	struct fringe_decode_config cfg;
+	struct fringe_decoder dec;
+	uint32_t h, c, mixed;
+
+	pc.width = 1024;
+	pc.height = 768;
+	pc.k = 6;
+	pc.n = 3;
+	ck_assert_int_eq(fringe_pattern_init(&pat6, &pc), 0);
+	for (h = 0; h < 65536; h++) {
+		hue[h] = (uint16_t)h;
+		sat[h] = val[h] = 255;
+	}
+	for (c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+		memset(&cfg, 0, sizeof cfg);
+		cfg.pattern = cases[c].k == 6 ? &pat6 : cases[c].k == 2 ? NULL : pat;
+		if (cases[c].k == 2) {
+			static struct fringe_pattern pat2;
+			struct fringe_pattern_config p2 = {0};
+
+			p2.width = 1024;
+			p2.height = 768;
+			p2.k = 2;
+			p2.n = 5;
+			p2.period_q16 = FRINGE_Q16(32);
+			ck_assert_int_eq(fringe_pattern_init(&pat2, &p2), 0);
+			cfg.pattern = &pat2;
+		}
+		cfg.width = 64;
+		cfg.height = 4;
+		cfg.period_q16 = FRINGE_Q16(20);
+		cfg.classify.k = cases[c].k;
+		memcpy(cfg.classify.centre_turn16, cases[c].centre, sizeof cases[c].centre);
+		cfg.classify.max_dist_turn16 = cases[c].max_dist;
+		ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+		ck_assert_int_eq(fringe_classify_row(&dec.cfg.classify, hue, sat, val, 65536, exact), 0);
+		for (mixed = 0, h = 0; h < 65536; h++) {
+			uint8_t t = dec.hue_code[h >> 6];
+
+			if (t == 0xFE) {
+				mixed += (h & 63u) == 0;
+				continue;
+			}
+			ck_assert_msg(t == exact[h], "case %u hue %u: table %u, exact %u", c, h, t, exact[h]);
+		}
+		/* a boundary crosses at most 2 bins; each centre has at most 2 boundaries */
+		ck_assert_uint_le(mixed, 4u * dec.cfg.classify.k);
+		printf("  hue table      case %u: k %u, %u of %u bins classified exactly\n", c, dec.cfg.classify.k, mixed,
+		       FRINGE_HUE_BINS);
+	}
+}
+END_TEST
+
 START_TEST(test_phase_correction_and_explicit_sequence)
 {
 	static struct fringe_pattern pat;
@@ -1032,6 +1107,7 @@ int main(void)
 	tcase_add_test(tc, test_estimate_period);
 	tcase_add_test(tc, test_phase_correction_and_explicit_sequence);
 	tcase_add_test(tc, test_foreign_sequence);
+	tcase_add_test(tc, test_hue_table);
 	suite_add_tcase(s, tc);
 	sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);
