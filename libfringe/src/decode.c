@@ -207,17 +207,25 @@ static void gather(const struct fringe_decoder *dec, const struct fringe__classi
 			code[j] = FRINGE_CODE_UNKNOWN;
 		}
 	} else {
+		/* fringe__hsv() in pieces: the hue only where S and V pass the classifier */
 		for (j = 0; j < len; j++, p += step) {
+			uint32_t r0 = p[ri], g0 = p[1], b0 = p[bi], mx, mn, d, s;
 			uint16_t h;
-			uint8_t s, vv;
+			uint8_t k = FRINGE_CODE_UNKNOWN;
 
-			uint8_t k;
-
-			fringe__hsv(p[ri], p[1], p[bi], &h, &s, &vv);
-			v[j] = vv;
-			pflag[j] = vv >= sat;
-			k = s < cls->sat_min || vv < cls->val_min ? FRINGE_CODE_UNKNOWN : dec->hue_code[h >> 6];
-			code[j] = k == HUE_MIXED ? fringe__classify(cls, h, s, vv) : k;
+			mx = FRINGE__MAX(FRINGE__MAX(r0, g0), b0);
+			mn = FRINGE__MIN(FRINGE__MIN(r0, g0), b0);
+			d = mx - mn;
+			s = (d * fringe__recip_sat[mx] + 32768u) >> 16;
+			v[j] = (uint8_t)mx;
+			pflag[j] = mx >= sat;
+			if (s >= cls->sat_min && mx >= cls->val_min) {
+				h = fringe__hue(r0, g0, b0, mx, d);
+				k = dec->hue_code[h >> 6];
+				if (k == HUE_MIXED)
+					k = fringe__classify(cls, h, (uint8_t)s, (uint8_t)mx);
+			}
+			code[j] = k;
 		}
 	}
 	pad_ends(v_pad, len, r);

@@ -91,22 +91,29 @@ static inline uint32_t fringe__rcos_q15_of_turn16(uint32_t t_turn16)
  * where the exact value sits at a half.
  * Saturation: round(255 d / max) = (d * round(255 * 2^16 / max) + 2^15) >> 16.
  */
-static inline void fringe__hsv(uint32_t r, uint32_t g, uint32_t b, uint16_t *h, uint8_t *s, uint8_t *v)
+static inline uint16_t fringe__hue(uint32_t r, uint32_t g, uint32_t b, uint32_t mx, uint32_t d)
 {
-	uint32_t mx, mn, d, num;
+	uint32_t num;
 
-	mx = r > g ? r : g;
-	mx = mx > b ? mx : b;
-	mn = r < g ? r : g;
-	mn = mn < b ? mn : b;
-	d = mx - mn;
 	if (mx == r)
 		num = g - b; /* wraps when negative: intended */
 	else if (mx == g)
 		num = 2 * d + b - r;
 	else
 		num = 4 * d + r - g;
-	*h = d ? (uint16_t)((num * fringe__recip_hue[d] + 32768u) >> 16) : 0;
+	return d ? (uint16_t)((num * fringe__recip_hue[d] + 32768u) >> 16) : 0;
+}
+
+static inline void fringe__hsv(uint32_t r, uint32_t g, uint32_t b, uint16_t *h, uint8_t *s, uint8_t *v)
+{
+	uint32_t mx, mn, d;
+
+	mx = r > g ? r : g;
+	mx = mx > b ? mx : b;
+	mn = r < g ? r : g;
+	mn = mn < b ? mn : b;
+	d = mx - mn;
+	*h = fringe__hue(r, g, b, mx, d);
 	*s = (uint8_t)((d * fringe__recip_sat[mx] + 32768u) >> 16);
 	*v = (uint8_t)mx;
 }
