@@ -74,6 +74,16 @@ png(f'{T}/noise.png', W, H, 2, 8, lambda x, y: tuple(random.randrange(256) for _
 png(f'{T}/smallsize.png', 64, 16, 2, 8, lambda x, y: (x * 4, 0, 0))
 # fringe-less: smooth colour ramps, no periodic structure
 png(f'{T}/nofringe.png', W, H, 2, 8, lambda x, y: (60 + x, 90, 200 - x))
+# headers announcing 9 x 10^8 pixels (under OpenCV's own 2^30 limit) in a few bytes: refused
+# from the header, before a decoder sizes its buffers by it
+def be16(v): return struct.pack('>H', v)
+open(f'{T}/huge.jpg', 'wb').write(b'\xff\xd8' + b'\xff\xe0' + be16(16) + b'JFIF\0\1\1\0\0\1\0\1\0\0'
+    + b'\xff\xc0' + be16(17) + b'\x08' + be16(30000) + be16(30000) + b'\x03\x01\x22\0\x02\x11\x01\x03\x11\x01'
+    + b'\xff\xd9')
+open(f'{T}/huge.tiff', 'wb').write(b'II*\0' + struct.pack('<I', 8) + struct.pack('<H', 2)
+    + struct.pack('<HHII', 256, 4, 1, 30000) + struct.pack('<HHII', 257, 4, 1, 30000) + struct.pack('<I', 0))
+open(f'{T}/huge.ppm', 'wb').write(b'P6\n# a comment\n30000 30000\n255\n' + bytes(64))
+open(f'{T}/image.bmp', 'wb').write(b'BM' + bytes(60))
 # a white projector image: the scene lit without fringes
 png(f'{T}/flat_pattern.png', 1024, 768, 2, 8, lambda x, y: (255, 255, 255))
 PYEOF
@@ -153,6 +163,10 @@ row corrupt-png               4 "corrupt"          "$(D corrupt)" -- dec corrupt
 row text-as-png               4 "not a readable"   "$(D text)" -- dec text text.png
 row random-bytes-jpg          4 ""                 "$(D rnd)" -- dec rnd random.jpg
 row missing-image             3 "no such"          "$(D missing)" -- dec missing nothere.png
+row huge-jpeg-header          4 "larger than any"  "$(D hj)" -- dec hj huge.jpg
+row huge-tiff-header          4 "larger than any"  "$(D ht)" -- dec ht huge.tiff
+row huge-ppm-header           4 "larger than any"  "$(D hp)" -- dec hp huge.ppm
+row unsupported-format-bmp    4 "frames are PNG"   "$(D bmp)" -- dec bmp image.bmp
 row wrong-size-smaller        4 "expects"            "$(D small)" -- dec small smallsize.png
 row wrong-size-larger         4 "expects"            "$(D big)" -- dec big bigger/frame.png
 row grey-image                4 "channel"          "$(D grey)" -- dec grey grey.png

@@ -11,6 +11,7 @@
 
 #include "fringe/common.h"
 #include "io/atomic_file.hpp"
+#include "io/image_header.hpp"
 
 namespace fringe {
 
@@ -286,6 +287,8 @@ Status read_height_image(const std::string &path, cv::Mat &height_mm)
 		return s;
 	if (bytes.size() >= 8 && std::memcmp(bytes.data(), PNG_SIG, 8) == 0)
 		return read_height_png(path, height_mm);
+	if (!(s = image_header_check(bytes)))
+		return {Error::BadInput, path + ": " + s.message()};
 	cv::Mat m;
 	try {
 		std::vector<uint8_t> buf(bytes.begin(), bytes.end());

@@ -10,6 +10,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/height_image.hpp"
+#include "io/image_header.hpp"
 
 namespace fringe {
 
@@ -83,11 +84,8 @@ Status read_frame(const std::string &path, cv::Mat &bgr)
 		return {Error::BadInput, path + ": empty file"};
 	if (looks_truncated(bytes))
 		return {Error::BadInput, path + ": truncated image (the file ends before the image does)"};
-	if (bytes.size() >= 8 && uint8_t(bytes[0]) == 0x89 && bytes.compare(1, 3, "PNG") == 0) {
-		s = png_check(bytes);
-		if (!s)
-			return {Error::BadInput, path + ": corrupt PNG: " + s.message()};
-	}
+	if (!(s = image_header_check(bytes)))
+		return {Error::BadInput, path + ": " + s.message()};
 	cv::Mat img;
 	try {
 		cv::Mat buf(1, int(bytes.size()), CV_8UC1, const_cast<char *>(bytes.data()));
