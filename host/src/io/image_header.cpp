@@ -35,7 +35,7 @@ Status bad(const std::string &what)
 
 Status size_ok(const char *format, uint64_t w, uint64_t h)
 {
-	if (w == 0 || h == 0 || w * h > kMaxImagePixels)
+	if (w == 0 || h == 0 || w > kMaxImagePixels || h > kMaxImagePixels || w * h > kMaxImagePixels)
 		return bad(std::string(format) + " of " + std::to_string(w) + " x " + std::to_string(h) +
 			   " pixels is empty or larger than any frame (at most " + std::to_string(kMaxImagePixels) +
 			   ")");
