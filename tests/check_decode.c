@@ -66,23 +66,34 @@ struct result {
 	double cover, wrong_rate;
 };
 
+/* Renders sp (then post, if any, damages the frame), decodes it with the
+ * decoder of the same spec and checks the planes' ranges. Returns the count. */
+static int32_t decode_spec(const struct frame_spec *sp, void (*post)(struct frame *), struct frame *f,
+			   struct frame_out *fo, struct fringe_decoder *dec)
+{
+	struct fringe_decode_config cfg;
+	int32_t n;
+
+	frame_make(f, sp);
+	if (post)
+		post(f);
+	frame_out_alloc(fo, (size_t)f->width * f->height);
+	frame_decode_config(sp, &cfg);
+	ck_assert_int_eq(fringe_decoder_init(dec, &cfg), 0);
+	n = frame_decode(dec, f, fo);
+	ck_assert_int_ge(n, 0);
+	check_ranges(dec, fo);
+	return n;
+}
+
 static void run(const struct frame_spec *sp, void (*post)(struct frame *), struct result *r, const char *name)
 {
 	struct frame f;
 	struct frame_out fo;
-	struct fringe_decode_config cfg;
 	struct fringe_decoder dec;
 	int32_t n;
 
-	frame_make(&f, sp);
-	if (post)
-		post(&f);
-	frame_out_alloc(&fo, (size_t)f.width * f.height);
-	frame_decode_config(sp, &cfg);
-	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
-	n = frame_decode(&dec, &f, &fo);
-	ck_assert_int_ge(n, 0);
-	check_ranges(&dec, &fo);
+	n = decode_spec(sp, post, &f, &fo, &dec);
 	frame_score(&f, &fo, 0, f.height, &r->s);
 	ck_assert_int_eq(n, (int32_t)r->s.valid + 0 * n >= 0 ? n : -1); /* the count is returned */
 	r->cover = r->s.pixels ? (double)r->s.valid / r->s.pixels : 0;
@@ -380,7 +391,6 @@ static void run_segments(const struct segment *seg, uint32_t n, uint32_t guard, 
 	struct frame_spec sp;
 	struct frame f;
 	struct frame_out fo;
-	struct fringe_decode_config cfg;
 	struct fringe_decoder dec;
 	struct synth_score sc;
 	uint32_t k, y, x, lit[8] = {0}, val[8] = {0};
@@ -392,12 +402,7 @@ static void run_segments(const struct segment *seg, uint32_t n, uint32_t guard, 
 	sp.cam.noise = 2;
 	sp.damage = segment_damage;
 	sp.user = &ss;
-	frame_make(&f, &sp);
-	frame_out_alloc(&fo, (size_t)f.width * f.height);
-	frame_decode_config(&sp, &cfg);
-	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
-	ck_assert_int_ge(frame_decode(&dec, &f, &fo), 0);
-	check_ranges(&dec, &fo);
+	decode_spec(&sp, NULL, &f, &fo, &dec);
 	frame_score(&f, &fo, 0, f.height, &sc);
 	for (y = 0; y < f.height; y++)
 		for (k = 0; k < n; k++) {
@@ -499,19 +504,13 @@ START_TEST(test_saturation)
 	struct frame_spec sp;
 	struct frame f;
 	struct frame_out fo;
-	struct fringe_decode_config cfg;
 	struct fringe_decoder dec;
 	struct synth_score s;
 	uint32_t y, x, sat = 0;
 
 	spec_default(&sp);
 	sp.damage = hot;
-	frame_make(&f, &sp);
-	frame_out_alloc(&fo, (size_t)f.width * f.height);
-	frame_decode_config(&sp, &cfg);
-	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
-	ck_assert_int_ge(frame_decode(&dec, &f, &fo), 0);
-	check_ranges(&dec, &fo);
+	decode_spec(&sp, NULL, &f, &fo, &dec);
 	for (y = 0; y < f.height; y++)
 		for (x = 0; x < f.width; x++) {
 			const uint8_t *p = f.data + (size_t)y * f.stride + 3 * x;
