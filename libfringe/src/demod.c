@@ -168,19 +168,30 @@ static inline uint32_t norm_of(uint32_t v, uint32_t U, uint32_t L, uint32_t modv
 	return ((v - L) * recip + 32768u) >> 16;
 }
 
-/* Returns the pixel range actually filled: from the extremum outwards while
- * the progress away from the extremum (N, or 1 - N) grows and stays below
+struct end_span {
+	uint32_t j0, j1; /* the pixels that may be filled; narrowed to those filled */
+	int32_t p, hw;   /* the end extremum's position and the neighbouring half's width, px * 256 */
+	uint32_t U, L;   /* that half's maximum and minimum, q8 */
+	bool leading;    /* the line's start (pixels before the first extremum) */
+	bool rising;     /* the intensity rises towards the extremum's right */
+};
+
+/* Fills the pixels of one end, from the extremum outwards while the
+ * progress away from the extremum (N, or 1 - N) grows and stays below
  * END_N_MAX: beyond, the missing extremum is near, where a borrowed U or L
- * decides the phase. Leading ends fill [*j0, j1) with *j0 raised, trailing
- * ends [j0, *j1) with *j1 lowered. */
-static void end_half(const uint16_t *vf_q8, uint32_t *pj0, uint32_t *pj1, bool leading, int32_t p, int32_t hw,
-		     uint32_t U, uint32_t L, bool rising, uint32_t method, uint16_t *norm_q15, uint16_t *wrapped_turn16,
-		     uint8_t *mod)
+ * decides the phase. Leading ends fill [e->j0, j1) with e->j0 raised,
+ * trailing ends [j0, e->j1) with e->j1 lowered. */
+static void end_half(struct fringe__line *line, uint32_t method, struct end_span *e)
 {
-	uint32_t j, n, modv = U > L ? U - L : 0, mod8 = FRINGE__MIN((modv + 128u) >> 8, 255u);
-	uint32_t recip = modv ? (1u << 31) / modv : 0, base = rising ? 0 : 32768u, half, j0 = *pj0, j1 = *pj1;
+	const uint16_t *vf_q8 = line->vf_q8;
+	uint16_t *norm_q15 = line->norm_q15, *wrapped_turn16 = line->wrapped_turn16;
+	uint8_t *mod = line->mod;
+	uint32_t U = e->U, L = e->L, j, n, modv = U > L ? U - L : 0, mod8 = FRINGE__MIN((modv + 128u) >> 8, 255u);
+	uint32_t recip = modv ? (1u << 31) / modv : 0, base = e->rising ? 0 : 32768u, half, j0 = e->j0, j1 = e->j1;
 	uint32_t away, last = 0, i;
-	uint64_t rl = ((uint64_t)32768 << 16) / (uint64_t)hw;
+	int32_t p = e->p;
+	uint64_t rl = ((uint64_t)32768 << 16) / (uint64_t)e->hw;
+	bool leading = e->leading, rising = e->rising;
 	/* the extremum the pixels run away from: a maximum when the intensity
 	 * falls away from it, i.e. rising towards it on the leading side */
 	bool from_max = leading ? rising : !rising;
@@ -194,9 +205,9 @@ static void end_half(const uint16_t *vf_q8, uint32_t *pj0, uint32_t *pj1, bool l
 		last = FRINGE__MAX(last, away);
 	}
 	if (leading)
-		j0 = *pj0 = j1 - i;
+		j0 = e->j0 = j1 - i;
 	else
-		j1 = *pj1 = j0 + i;
+		j1 = e->j1 = j0 + i;
 	for (j = j0; j < j1; j++) {
 		int32_t dx = (int32_t)(j << 8) - p; /* signed distance from the extremum, px * 256 */
 
@@ -216,10 +227,14 @@ static void end_half(const uint16_t *vf_q8, uint32_t *pj0, uint32_t *pj1, bool l
 	}
 }
 
-void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_q8, const uint16_t *val_q8,
-			const uint8_t *is_max, uint32_t count, uint32_t method, uint32_t zone_turn16, uint16_t *norm_q15,
-			uint16_t *wrapped_turn16, uint8_t *mod, uint32_t *j_first, uint32_t *j_end)
+void fringe__demod(const struct fringe_decoder *dec, struct fringe__line *line)
 {
+	const uint16_t *vf_q8 = line->vf_q8, *val_q8 = line->ext_val_q8;
+	const int32_t *pos_q8 = line->ext_pos_q8;
+	const uint8_t *is_max = line->ext_max;
+	uint16_t *norm_q15 = line->norm_q15, *wrapped_turn16 = line->wrapped_turn16;
+	uint8_t *mod = line->mod;
+	uint32_t len = line->len, count = line->ne, method = dec->cfg.demod, *j_first = &line->jf, *j_end = &line->je;
 	uint32_t m, j, j0, j1, U, L, modv, recip, base, n, mod8;
 	int32_t p0, p1;
 	bool rising;
@@ -266,7 +281,7 @@ void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_
 			for (j = j0; j < j1; j++)
 				wrapped_turn16[j] = (uint16_t)FRINGE__MIN(base + ramp((j << 8) - (uint32_t)p0, rl), 65535u);
 		} else if (method == FRINGE_DEMOD_EXTREMA) {
-			segment_extrema(norm_q15, j0, j1, p0, p1, rising, zone_turn16, base, wrapped_turn16);
+			segment_extrema(norm_q15, j0, j1, p0, p1, rising, FRINGE__EXT_ZONE_TURN16, base, wrapped_turn16);
 		}
 	}
 	if (*j_end <= *j_first || count < 2)
@@ -278,11 +293,12 @@ void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_
 		bool max0 = is_max[0] != 0;
 
 		if (hw > 0 && ja < *j_first) {
-			U = max0 ? val_q8[0] : val_q8[1];
-			L = max0 ? val_q8[1] : val_q8[0];
 			/* before a maximum the intensity rises, before a minimum it falls */
-			end_half(vf_q8, &ja, j_first, true, p, hw, U, L, max0, method, norm_q15, wrapped_turn16, mod);
-			*j_first = ja;
+			struct end_span e = {ja, *j_first, p, hw, max0 ? val_q8[0] : val_q8[1],
+					     max0 ? val_q8[1] : val_q8[0], true, max0};
+
+			end_half(line, method, &e);
+			*j_first = e.j0;
 		}
 	}
 	{
@@ -292,13 +308,12 @@ void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_
 		bool maxl = is_max[count - 1] != 0;
 
 		if (hw > 0 && jb > *j_end) {
-			uint32_t je0 = *j_end;
-
-			U = maxl ? val_q8[count - 1] : val_q8[count - 2];
-			L = maxl ? val_q8[count - 2] : val_q8[count - 1];
 			/* after a maximum the intensity falls, after a minimum it rises */
-			end_half(vf_q8, &je0, &jb, false, p, hw, U, L, !maxl, method, norm_q15, wrapped_turn16, mod);
-			*j_end = jb;
+			struct end_span e = {*j_end, jb, p, hw, maxl ? val_q8[count - 1] : val_q8[count - 2],
+					     maxl ? val_q8[count - 2] : val_q8[count - 1], false, !maxl};
+
+			end_half(line, method, &e);
+			*j_end = e.j1;
 		}
 	}
 }

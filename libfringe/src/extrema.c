@@ -117,3 +117,13 @@ uint32_t fringe__extrema(const uint16_t *vf_q8, uint32_t len, uint32_t prom_q8, 
 	}
 	return cnt;
 }
+
+void fringe__find_extrema(const struct fringe_decoder *dec, struct fringe__line *line)
+{
+	const struct fringe_decode_config *c = &dec->cfg;
+
+	/* the thesis's extremum values are the filtered samples' (period 0: no sinusoid fit) */
+	line->ne = fringe__extrema(line->vf_q8, line->len, (uint32_t)c->prominence_u8 << 8,
+				   c->demod == FRINGE_DEMOD_THESIS ? 0 : c->period_q16, line->ext_pos_q8,
+				   line->ext_val_q8, line->ext_max);
+}

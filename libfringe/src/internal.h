@@ -118,6 +118,21 @@ static inline void fringe__hsv(uint32_t r, uint32_t g, uint32_t b, uint16_t *h, 
 	*v = (uint8_t)mx;
 }
 
+/* Bytes per pixel of an image format, 0 for an unknown one. */
+static inline uint32_t fringe__bpp(uint32_t format)
+{
+	return format == FRINGE_FMT_GREY8 ? 1u : (format == FRINGE_FMT_RGB888 || format == FRINGE_FMT_BGR888) ? 3u : 0u;
+}
+
+/* Workspace blocks are 8-aligned. */
+#define FRINGE__ALIGN8(x) (((x) + 7u) & ~(size_t)7u)
+
+/* dec->hue_code[] entry: classify this bin's pixels exactly. */
+#define FRINGE__HUE_MIXED 0xFE
+
+/* Default hysteresis of the extrema, DN (decoder and period estimate). */
+#define FRINGE__DEFAULT_PROMINENCE 8
+
 /* A resolved hue classifier: every default filled in. */
 struct fringe__classifier {
 	uint32_t k;
@@ -185,17 +200,6 @@ uint32_t fringe__extrema(const uint16_t *vf_q8, uint32_t len, uint32_t prom_q8, 
 /* The method FRINGE_DEMOD_DEFAULT stands for (measured, see demod.c). */
 uint32_t fringe__demod_default(void);
 
-/* Per-pixel normalisation and demodulation between consecutive extrema
- * (method: ACOS, EXTREMA or LINEAR, not DEFAULT):
- * fills norm_q15, wrapped_turn16 and mod (U - L in DN, saturated to 255)
- * for every pixel j with pos[0] <= 256 j < pos[count - 1], and beyond the
- * end extrema for up to one half period towards the line's ends (see
- * end_half in demod.c); returns the first and last + 1 pixel filled in
- * *j_first, *j_end (equal when none). */
-void fringe__demod_line(const uint16_t *vf_q8, uint32_t len, const int32_t *pos_q8, const uint16_t *val_q8,
-			const uint8_t *is_max, uint32_t count, uint32_t method, uint32_t zone_turn16, uint16_t *norm_q15,
-			uint16_t *wrapped_turn16, uint8_t *mod, uint32_t *j_first, uint32_t *j_end);
-
 /* --- order decode (order.c) ------------------------------------------- */
 
 /* One fringe of a line (trough to trough) as the order decoder sees it. */
@@ -222,9 +226,58 @@ struct fringe__fringe {
 /* Chain states (distinct order offsets) kept per line. */
 #define FRINGE__ORDER_STATES 16
 
-/* Decodes the orders of nf fringes (see order.c). cand holds nf int32,
- * bp nf * FRINGE__ORDER_STATES bytes. */
-void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window_pos, struct fringe__fringe *fr,
-			uint32_t nf, uint32_t guard, int32_t *cand, uint8_t *bp);
+/* --- one line of the decoder (decode.c carves it from the workspace) ---- */
+
+/* A line's inputs, planes, extrema and fringes. fringe_decode_lines() carves
+ * the arrays once from the caller's workspace and each stage below reads and
+ * fills its part: stage(dec, &line). Planes hold len entries, index j = pixel
+ * along the line. */
+struct fringe__line {
+	/* inputs, fixed for a call of fringe_decode_lines() */
+	const struct fringe_image *img;
+	const struct fringe__classifier *cls; /* NULL in grey mode */
+	const struct fringe_decode_out *out;
+	uint32_t len;   /* pixels per line (dec->line_len) */
+	uint32_t index; /* this line's number in the frame */
+	/* planes */
+	uint8_t *v_pad;           /* V (max of R, G, B), DN, with taps / 2 samples of padding on each side */
+	uint8_t *code;            /* hue code, FRINGE_CODE_UNKNOWN where unclassified */
+	uint8_t *pflag;           /* 1 where a raw channel is at saturation_max */
+	uint16_t *vf_q8;          /* low-pass V, DN * 256 */
+	uint32_t *acc;            /* scratch of the low-pass filter */
+	uint16_t *norm_q15;       /* N = (V - L) / (U - L) */
+	uint16_t *wrapped_turn16; /* wrapped phase */
+	uint8_t *mod;             /* U - L of the bounding extrema, DN, saturated at 255 */
+	uint32_t jf, je;          /* pixels [jf, je) are demodulated (jf == je: none) */
+	/* extrema of vf_q8, at most len + 1 */
+	uint32_t ne;
+	int32_t *ext_pos_q8; /* px * 256 */
+	uint16_t *ext_val_q8;
+	uint8_t *ext_max;    /* 1: a maximum, 0: a minimum */
+	/* fringes, at most fr_max */
+	uint32_t nf, fr_max;
+	struct fringe__fringe *fr;
+	int32_t *cand; /* order scratch: fr_max candidates */
+	uint8_t *bp;   /* order scratch: fr_max * FRINGE__ORDER_STATES back-pointers */
+};
+
+/* The stages of one line, in order (the files that hold them). */
+/* gather.c: reads line->index of img into v_pad, code and pflag (code from
+ * the hue where S and V pass the classifier; unknown in grey mode). */
+void fringe__gather(const struct fringe_decoder *dec, struct fringe__line *line);
+/* filter.c: vf_q8 from v_pad (the decoder's kernel). */
+void fringe__lowpass(const struct fringe_decoder *dec, struct fringe__line *line);
+/* extrema.c: the extrema of vf_q8 (prominence and period of dec->cfg). */
+void fringe__find_extrema(const struct fringe_decoder *dec, struct fringe__line *line);
+/* demod.c: norm_q15, wrapped_turn16 and mod for every pixel between
+ * consecutive extrema, and beyond the end extrema for up to one half period
+ * towards the line's ends (see end_half in demod.c); sets [jf, je). */
+void fringe__demod(const struct fringe_decoder *dec, struct fringe__line *line);
+/* fringes.c: the fringes of [jf, je), their checks and colour votes. */
+void fringe__make_fringes(const struct fringe_decoder *dec, struct fringe__line *line);
+/* order.c: the fringes' orders and proofs; adds to out->stats. */
+void fringe__order(const struct fringe_decoder *dec, struct fringe__line *line);
+/* output.c: the line's pixels into the output planes; returns its valid count. */
+int32_t fringe__write(const struct fringe_decoder *dec, const struct fringe__line *line);
 
 #endif /* FRINGE_INTERNAL_H */

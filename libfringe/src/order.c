@@ -96,11 +96,14 @@ static bool matches(const struct fringe_pattern *pat, const struct fringe__fring
 
 /* Distinct candidate offsets, the FRINGE__ORDER_STATES best supported,
  * sorted ascending. Returns their count. */
-static uint32_t candidates(const struct fringe_pattern *pat, const uint16_t *window_pos,
-			   const struct fringe__fringe *fr, uint32_t nf, int32_t *cand, int32_t *states)
+static uint32_t candidates(const struct fringe_decoder *dec, const struct fringe__line *line, int32_t *states)
 {
+	const struct fringe_pattern *pat = dec->cfg.pattern;
+	const uint16_t *window_pos = dec->window_pos;
+	const struct fringe__fringe *fr = line->fr;
+	int32_t *cand = line->cand;
 	uint32_t counts[FRINGE__ORDER_STATES];
-	uint32_t n = pat->n, k = pat->k, f, i, s, ns = 0, nc = 0, w;
+	uint32_t n = pat->n, k = pat->k, nf = line->nf, f, i, s, ns = 0, nc = 0, w;
 
 	for (f = 0; f + n <= nf; f++) {
 		for (w = 0, i = 0; i < n; i++) {
@@ -166,25 +169,15 @@ static bool width_jump(const struct fringe__fringe *a, const struct fringe__frin
 	return 10u * wa > 13u * wb || 10u * wb > 13u * wa;
 }
 
-void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window_pos, struct fringe__fringe *fr,
-			uint32_t nf, uint32_t guard, int32_t *cand, uint8_t *bp)
+/* 2. The chain: one state per fringe by dynamic programming, then the
+ * orders along the best path back from the last fringe. */
+static void chain(const struct fringe_pattern *pat, struct fringe__line *line, const int32_t *states, uint32_t ns)
 {
-	int32_t states[FRINGE__ORDER_STATES], score[FRINGE__ORDER_STATES], prev[FRINGE__ORDER_STATES];
-	uint32_t n = pat->n, k = pat->k, f, i, s, ns, best_s, streak, run_bad;
+	int32_t score[FRINGE__ORDER_STATES], prev[FRINGE__ORDER_STATES];
+	struct fringe__fringe *fr = line->fr;
+	uint8_t *bp = line->bp;
+	uint32_t k = pat->k, nf = line->nf, f, s, best_s, run_bad = 0;
 
-	for (f = 0; f < nf; f++) {
-		fr[f].order = -1;
-		fr[f].proven = 0;
-		fr[f].anchored = 0;
-		fr[f].edge = 0;
-	}
-	/* 1. candidates */
-	ns = candidates(pat, window_pos, fr, nf, cand, states);
-	if (ns == 0)
-		return;
-
-	/* 2. chain */
-	run_bad = 0;
 	for (f = 0; f < nf; f++) {
 		bool soft = f > 0 && (!fr[f].good || !fr[f - 1].good);
 		int32_t up = soft ? COST_SOFT : COST_UP_GOOD;
@@ -255,26 +248,38 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 		if (f > 0)
 			best_s = bp[f * FRINGE__ORDER_STATES + best_s];
 	}
+}
 
-	/* 3. proof: streaks of >= n matching fringes within one state */
-	streak = 0;
+/* 3. Proof: streaks of >= n matching fringes within one state. */
+static void prove_streaks(const struct fringe_pattern *pat, struct fringe__line *line)
+{
+	struct fringe__fringe *fr = line->fr;
+	uint32_t nf = line->nf, f, streak = 0;
+
 	for (f = 0; f <= nf; f++) {
 		bool match = f < nf && matches(pat, &fr[f], fr[f].order);
 
 		if (match && streak > 0 && fr[f].state != fr[f - 1].state) {
-			prove_streak(fr, f, streak, n);
+			prove_streak(fr, f, streak, pat->n);
 			streak = 0;
 		}
 		if (match) {
 			streak++;
 			continue;
 		}
-		prove_streak(fr, f, streak, n);
+		prove_streak(fr, f, streak, pat->n);
 		streak = 0;
 	}
-	/* ... and fringes bracketed by proven ones of the same state: good ones
-	 * with an unknown code, and any real-looking one (good, or shaped: a
-	 * steep face stretches fringes beyond the width test) whose code matches */
+}
+
+/* ... and fringes bracketed by proven ones of the same state: good ones
+ * with an unknown code, and any real-looking one (good, or shaped: a
+ * steep face stretches fringes beyond the width test) whose code matches. */
+static void prove_bracketed(const struct fringe_pattern *pat, struct fringe__line *line, const int32_t *states)
+{
+	struct fringe__fringe *fr = line->fr;
+	uint32_t k = pat->k, nf = line->nf, f, i;
+
 	for (f = 1; f + 1 < nf; f++) {
 		uint32_t b;
 
@@ -298,12 +303,18 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 			}
 		f = b;
 	}
+}
 
-	/* ... and the half of a fringe cut by a shadow (or a dark stretch) that
-	 * shares its trough with a proven fringe: it is the next (previous)
-	 * order when its colour says so and its half is as wide as the proven
-	 * fringe's own (within 15 %: a shadow that cuts before the peak makes
-	 * a false peak and a shorter half) and modulated at least 70 % as much */
+/* ... and the half of a fringe cut by a shadow (or a dark stretch) that
+ * shares its trough with a proven fringe: it is the next (previous)
+ * order when its colour says so and its half is as wide as the proven
+ * fringe's own (within 15 %: a shadow that cuts before the peak makes
+ * a false peak and a shorter half) and modulated at least 70 % as much. */
+static void prove_cut_halves(const struct fringe_pattern *pat, struct fringe__line *line)
+{
+	struct fringe__fringe *fr = line->fr;
+	uint32_t k = pat->k, nf = line->nf, f, i;
+
 	for (f = 0; f < nf; f++) {
 		const struct fringe__fringe *p;
 		uint32_t h;
@@ -335,26 +346,37 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 			break;
 		}
 	}
+}
 
-	/* ... and the fragments at the line's ends (the pixels beyond the end
-	 * extrema that belong to the fringe beyond): the order next to a proven
-	 * complete neighbour, when their colour says so */
+/* ... and the fragments at the line's ends (the pixels beyond the end
+ * extrema that belong to the fringe beyond): the order next to a proven
+ * complete neighbour, when their colour says so. */
+static void prove_end_fragments(const struct fringe_pattern *pat, struct fringe__line *line)
+{
+	struct fringe__fringe *fr = line->fr;
+	uint32_t nf = line->nf, i;
+
 	for (i = 0; i < 2 && nf >= 2; i++) {
 		struct fringe__fringe *g = &fr[i == 0 ? 0 : nf - 1];
 		const struct fringe__fringe *p = &fr[i == 0 ? 1 : nf - 2];
 		int32_t K = p->order + (i == 0 ? -1 : 1);
 
-		if (g->partial != 2 || !p->proven || !p->good || p->only || g->code >= k || K < 0 ||
+		if (g->partial != 2 || !p->proven || !p->good || p->only || g->code >= pat->k || K < 0 ||
 		    K >= (int32_t)pat->count || g->code != pat->seq[K])
 			continue;
 		g->order = K;
 		g->state = p->state;
 		g->proven = 1;
 	}
+}
 
-	/* 4. edge guard */
-	if (guard == 0)
-		return;
+/* 4. Edge guard where D changes between two good fringes. */
+static void guard_order_jumps(const struct fringe_pattern *pat, struct fringe__line *line, const int32_t *states,
+			      uint32_t guard)
+{
+	struct fringe__fringe *fr = line->fr;
+	uint32_t nf = line->nf, f, i;
+
 	for (f = 1; f < nf; f++) {
 		uint32_t a, b;
 		int32_t da, db;
@@ -374,7 +396,14 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 		for (i = a; i < b; i++)
 			fr[i].edge = 1;
 	}
-	/* proven fringes touching a bad one, with a width out of line */
+}
+
+/* ... and proven fringes touching a bad one, with a width out of line. */
+static void guard_width_jumps(struct fringe__line *line)
+{
+	struct fringe__fringe *fr = line->fr;
+	uint32_t nf = line->nf, f;
+
 	for (f = 0; f < nf; f++) {
 		if (!fr[f].proven || !fr[f].good || fr[f].partial)
 			continue;
@@ -385,4 +414,43 @@ void fringe__order_line(const struct fringe_pattern *pat, const uint16_t *window
 		    width_jump(&fr[f], &fr[f - 1]))
 			fr[f].edge = 1;
 	}
+}
+
+static void add_stats(const struct fringe__line *line, struct fringe_decode_stats *stats)
+{
+	uint32_t f;
+
+	stats->fringes += line->nf;
+	for (f = 0; f < line->nf; f++) {
+		stats->proven += line->fr[f].proven;
+		stats->anchored += line->fr[f].anchored;
+	}
+}
+
+void fringe__order(const struct fringe_decoder *dec, struct fringe__line *line)
+{
+	const struct fringe_pattern *pat = dec->cfg.pattern;
+	uint32_t guard = dec->cfg.edge_guard == FRINGE_EDGE_GUARD_OFF ? 0u : dec->cfg.edge_guard, f, ns;
+	int32_t states[FRINGE__ORDER_STATES];
+
+	for (f = 0; f < line->nf; f++) {
+		line->fr[f].order = -1;
+		line->fr[f].proven = 0;
+		line->fr[f].anchored = 0;
+		line->fr[f].edge = 0;
+	}
+	ns = candidates(dec, line, states); /* 1. */
+	if (ns > 0) {
+		chain(pat, line, states, ns);
+		prove_streaks(pat, line);
+		prove_bracketed(pat, line, states);
+		prove_cut_halves(pat, line);
+		prove_end_fragments(pat, line);
+		if (guard) {
+			guard_order_jumps(pat, line, states, guard);
+			guard_width_jumps(line);
+		}
+	}
+	if (line->out->stats)
+		add_stats(line, line->out->stats);
 }
