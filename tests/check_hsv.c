@@ -204,7 +204,9 @@ START_TEST(test_common)
 	ck_assert_str_eq(fringe_strerror(12345), "unknown error");
 	ck_assert_uint_eq(fringe_version(), FRINGE_VERSION);
 	ck_assert_uint_eq(FRINGE_VERSION >> 16, FRINGE_VERSION_MAJOR);
-	ck_assert_str_eq(fringe_simd_arch(), "c");
+	/* the paths themselves: check_simd.c */
+	ck_assert_str_eq(fringe_simd_arch(), fringe_simd_name(FRINGE_SIMD_AUTO));
+	ck_assert_str_eq(fringe_simd_name(FRINGE_SIMD_C), "c");
 	ck_assert_uint_le(fringe__table_bytes(), 64 * 1024);
 }
 END_TEST

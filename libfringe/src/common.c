@@ -30,10 +30,19 @@ FRINGE_API uint32_t fringe_version(void)
 	return FRINGE_VERSION;
 }
 
+FRINGE_API const char *fringe_simd_name(uint32_t simd)
+{
+	const struct fringe__kernels *k;
+
+	if (simd == FRINGE_SIMD_AUTO)
+		simd = fringe__simd_best();
+	k = fringe__kernels_of(simd);
+	return k ? k->name : NULL;
+}
+
 FRINGE_API const char *fringe_simd_arch(void)
 {
-	/* Only the C reference path exists so far. */
-	return "c";
+	return fringe_simd_name(FRINGE_SIMD_AUTO);
 }
 
 uint32_t fringe__ipow(uint32_t k, uint32_t n)

@@ -29,6 +29,10 @@ FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct frin
 	    c->orientation > FRINGE_HORIZONTAL || c->mode > FRINGE_MODE_GREY ||
 	    c->demod > FRINGE_DEMOD_THESIS || c->period_q16 < (2u << 16) || c->period_q16 > (65535u << 16))
 		return FRINGE_ERR_INVAL;
+	if (c->simd == FRINGE_SIMD_AUTO)
+		c->simd = fringe__simd_best();
+	if (!fringe__kernels_of(c->simd))
+		return FRINGE_ERR_INVAL; /* a path this build or CPU lacks */
 	if (c->demod == FRINGE_DEMOD_DEFAULT)
 		c->demod = fringe__demod_default();
 	if (c->sigma_q16 == 0)
@@ -110,10 +114,10 @@ static size_t line_carve(uint32_t len, uint32_t taps, uint8_t *ws, struct fringe
 	line->v_pad = take(ws, &o, len + taps);
 	line->code = take(ws, &o, len);
 	line->pflag = take(ws, &o, len);
-	line->mod = take(ws, &o, len);
+	line->mod = take(ws, &o, len + FRINGE__ROW_PAD);
 	line->vf_q8 = take(ws, &o, 2u * len);
-	line->norm_q15 = take(ws, &o, 2u * len);
-	line->wrapped_turn16 = take(ws, &o, 2u * len);
+	line->norm_q15 = take(ws, &o, 2u * (len + FRINGE__ROW_PAD));
+	line->wrapped_turn16 = take(ws, &o, 2u * (len + FRINGE__ROW_PAD));
 	line->ext_pos_q8 = take(ws, &o, 4u * (len + 1u));
 	line->ext_val_q8 = take(ws, &o, 2u * (len + 1u));
 	line->ext_max = take(ws, &o, len + 1u);
@@ -121,6 +125,9 @@ static size_t line_carve(uint32_t len, uint32_t taps, uint8_t *ws, struct fringe
 	line->cand = take(ws, &o, 4u * line->fr_max);
 	line->bp = take(ws, &o, (size_t)FRINGE__ORDER_STATES * line->fr_max);
 	line->acc = take(ws, &o, 4u * len);
+	line->px_fx = take(ws, &o, len);
+	line->px_fc = take(ws, &o, len);
+	line->px_order = take(ws, &o, 2u * len);
 	return o;
 }
 
@@ -173,6 +180,7 @@ FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const s
 	line_carve(dec->line_len, dec->taps, (uint8_t *)work, &line);
 	line.img = img;
 	line.out = out;
+	line.k = fringe__kernels_of(dec->cfg.simd);
 	line.cls = NULL;
 	if (dec->cfg.mode == FRINGE_MODE_COLOUR) {
 		cls.k = dec->cfg.classify.k;

@@ -227,6 +227,24 @@ static void end_half(struct fringe__line *line, uint32_t method, struct end_span
 	}
 }
 
+/* The arccos row kernel, C reference: N, the wrapped phase and the
+ * modulation of pixels [j0, j1) of one half period. */
+void fringe__demod_seg_c(const struct fringe__demod_seg *s, const uint16_t *vf_q8, uint32_t j0, uint32_t j1,
+			 uint16_t *norm_q15, uint16_t *wrapped_turn16, uint8_t *mod)
+{
+	/* local copies: the stores below could alias *s */
+	uint32_t U = s->U, L = s->L, modv = s->modv, recip = s->recip, mod8 = s->mod8, j, n;
+	bool rising = s->rising;
+	uint32_t base = rising ? 0 : 32768u;
+
+	for (j = j0; j < j1; j++) {
+		n = norm_of(vf_q8[j], U, L, modv, recip);
+		norm_q15[j] = (uint16_t)n;
+		mod[j] = (uint8_t)mod8;
+		wrapped_turn16[j] = (uint16_t)FRINGE__MIN(base + fringe__acos_half_turn16(rising ? n : 32768u - n), 65535u);
+	}
+}
+
 void fringe__demod(const struct fringe_decoder *dec, struct fringe__line *line)
 {
 	const uint16_t *vf_q8 = line->vf_q8, *val_q8 = line->ext_val_q8;
@@ -235,7 +253,7 @@ void fringe__demod(const struct fringe_decoder *dec, struct fringe__line *line)
 	uint16_t *norm_q15 = line->norm_q15, *wrapped_turn16 = line->wrapped_turn16;
 	uint8_t *mod = line->mod;
 	uint32_t len = line->len, count = line->ne, method = dec->cfg.demod, *j_first = &line->jf, *j_end = &line->je;
-	uint32_t m, j, j0, j1, U, L, modv, recip, base, n, mod8;
+	uint32_t m, j, j0, j1, U, L, modv, recip, base, mod8;
 	int32_t p0, p1;
 	bool rising;
 	uint64_t rl;
@@ -262,14 +280,9 @@ void fringe__demod(const struct fringe_decoder *dec, struct fringe__line *line)
 		recip = modv ? (1u << 31) / modv : 0;
 		base = rising ? 0 : 32768u;
 		if (method == FRINGE_DEMOD_ACOS || method == FRINGE_DEMOD_THESIS) {
-			/* one pass: N, then the phase from it */
-			for (j = j0; j < j1; j++) {
-				n = norm_of(vf_q8[j], U, L, modv, recip);
-				norm_q15[j] = (uint16_t)n;
-				mod[j] = (uint8_t)mod8;
-				wrapped_turn16[j] = (uint16_t)FRINGE__MIN(
-					base + fringe__acos_half_turn16(rising ? n : 32768u - n), 65535u);
-			}
+			struct fringe__demod_seg seg = {U, L, modv, recip, mod8, rising};
+
+			line->k->demod_seg(&seg, vf_q8, j0, j1, norm_q15, wrapped_turn16, mod);
 			continue;
 		}
 		for (j = j0; j < j1; j++) {

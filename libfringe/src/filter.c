@@ -77,5 +77,5 @@ void fringe__filter_q8(const uint8_t *v_pad, uint32_t len, const uint16_t *kerne
 
 void fringe__lowpass(const struct fringe_decoder *dec, struct fringe__line *line)
 {
-	fringe__filter_q8(line->v_pad, line->len, dec->kernel_q15, dec->taps, line->acc, line->vf_q8);
+	line->k->filter_row(line->v_pad, line->len, dec->kernel_q15, dec->taps, line->acc, line->vf_q8);
 }

@@ -30,15 +30,45 @@ static void pad_ends(uint8_t *v_pad, uint32_t len, uint32_t r)
 	}
 }
 
+/* The colour row kernel, C reference: n pixels from p (step bytes apart)
+ * into v, pflag and code. fringe__hsv() in pieces: the hue only where S and
+ * V pass the classifier, its class from the decoder's bin table and exactly
+ * where a class boundary crosses the bin. */
+void fringe__gather_row_c(const struct fringe__gather_row *g, const uint8_t *p, size_t step, uint32_t n, uint8_t *v,
+			  uint8_t *pflag, uint8_t *code)
+{
+	const struct fringe__classifier *cls = g->cls;
+	uint32_t ri = g->ri, bi = 2u - ri, sat = g->sat_max, j;
+
+	for (j = 0; j < n; j++, p += step) {
+		uint32_t r0 = p[ri], g0 = p[1], b0 = p[bi], mx, mn, d, s;
+		uint16_t h;
+		uint8_t k = FRINGE_CODE_UNKNOWN;
+
+		mx = FRINGE__MAX(FRINGE__MAX(r0, g0), b0);
+		mn = FRINGE__MIN(FRINGE__MIN(r0, g0), b0);
+		d = mx - mn;
+		s = (d * fringe__recip_sat[mx] + 32768u) >> 16;
+		v[j] = (uint8_t)mx;
+		pflag[j] = mx >= sat;
+		if (s >= cls->sat_min && mx >= cls->val_min) {
+			h = fringe__hue(r0, g0, b0, mx, d);
+			k = g->hue_code[h >> 6];
+			if (k == FRINGE__HUE_MIXED)
+				k = fringe__classify(cls, h, (uint8_t)s, (uint8_t)mx);
+		}
+		code[j] = k;
+	}
+}
+
 /* Reads the line into v_pad (with edge padding of r samples on each side);
  * in colour mode also classifies each pixel; marks saturated ones. */
 void fringe__gather(const struct fringe_decoder *dec, struct fringe__line *line)
 {
 	const struct fringe_decode_config *c = &dec->cfg;
 	const struct fringe_image *img = line->img;
-	const struct fringe__classifier *cls = line->cls;
 	uint32_t len = line->len, r = dec->taps / 2u, bpp = fringe__bpp(img->format), j, step;
-	uint32_t ri = img->format == FRINGE_FMT_BGR888 ? 2u : 0u, bi = 2u - ri, sat = c->saturation_max;
+	uint32_t sat = c->saturation_max;
 	const uint8_t *p;
 	uint8_t *v_pad = line->v_pad, *v = v_pad + r, *code = line->code, *pflag = line->pflag;
 
@@ -55,7 +85,7 @@ void fringe__gather(const struct fringe_decoder *dec, struct fringe__line *line)
 			pflag[j] = p[0] >= sat;
 			code[j] = FRINGE_CODE_UNKNOWN;
 		}
-	} else if (!cls) {
+	} else if (!line->cls) {
 		for (j = 0; j < len; j++, p += step) {
 			uint32_t m = FRINGE__MAX(FRINGE__MAX(p[0], p[1]), p[2]);
 
@@ -64,27 +94,13 @@ void fringe__gather(const struct fringe_decoder *dec, struct fringe__line *line)
 			code[j] = FRINGE_CODE_UNKNOWN;
 		}
 	} else {
-		/* fringe__hsv() in pieces: the hue only where S and V pass the classifier */
-		for (j = 0; j < len; j++, p += step) {
-			uint32_t r0 = p[ri], g0 = p[1], b0 = p[bi], mx, mn, d, s;
-			uint16_t h;
-			uint8_t k = FRINGE_CODE_UNKNOWN;
+		struct fringe__gather_row g;
 
-			mx = FRINGE__MAX(FRINGE__MAX(r0, g0), b0);
-			mn = FRINGE__MIN(FRINGE__MIN(r0, g0), b0);
-			d = mx - mn;
-			s = (d * fringe__recip_sat[mx] + 32768u) >> 16;
-			v[j] = (uint8_t)mx;
-			pflag[j] = mx >= sat;
-			if (s >= cls->sat_min && mx >= cls->val_min) {
-				h = fringe__hue(r0, g0, b0, mx, d);
-				k = dec->hue_code[h >> 6];
-				if (k == FRINGE__HUE_MIXED)
-					k = fringe__classify(cls, h, (uint8_t)s, (uint8_t)mx);
-			}
-			code[j] = k;
-		}
+		g.cls = line->cls;
+		g.hue_code = dec->hue_code;
+		g.ri = img->format == FRINGE_FMT_BGR888 ? 2u : 0u;
+		g.sat_max = sat;
+		line->k->gather_row(&g, p, step, len, v, pflag, code);
 	}
 	pad_ends(v_pad, len, r);
 }
-

@@ -226,6 +226,88 @@ struct fringe__fringe {
 /* Chain states (distinct order offsets) kept per line. */
 #define FRINGE__ORDER_STATES 16
 
+/* --- row kernels (C reference in the stage's file, SIMD in simd_*.c) ---- */
+
+/* Inputs and outputs of the output row kernel (output.c). Input planes are
+ * the line's, indexed by pixel j; output planes point at the line's pixel 0
+ * and pixel j is at j * step (NULL: not wanted). */
+struct fringe__px_row {
+	const uint8_t *pflag, *mod, *code;
+	const uint8_t *fx;   /* per pixel: NO_ORDER, or EDGE / 0 where the pixel has its fringe's order */
+	const uint8_t *fc;   /* per pixel: its fringe's voted code */
+	const uint16_t *norm, *wrapped;
+	const uint16_t *ord; /* per pixel: its fringe's order, FRINGE_ORDER_UNKNOWN where none */
+	const int16_t *corr; /* the phase correction table or NULL */
+	uint32_t mod_min, kk;
+	bool grey;
+	size_t step;
+	uint32_t *phase;
+	uint8_t *flags, *quality, *code_out;
+	uint16_t *norm_out, *wrapped_out, *order_out;
+};
+int32_t fringe__px_row_c(const struct fringe__px_row *r, uint32_t j0, uint32_t j1);
+
+/* The colour gather row kernel (gather.c): n pixels of RGB888 or BGR888
+ * from p, step bytes apart, into V, the saturation flag and the hue code. */
+struct fringe__gather_row {
+	const struct fringe__classifier *cls;
+	const uint8_t *hue_code; /* dec->hue_code */
+	uint32_t ri;             /* byte of R in a pixel: 0 (RGB888) or 2 (BGR888); B is at 2 - ri */
+	uint32_t sat_max;
+};
+void fringe__gather_row_c(const struct fringe__gather_row *g, const uint8_t *p, size_t step, uint32_t n, uint8_t *v,
+			  uint8_t *pflag, uint8_t *code);
+
+/* The arccos row kernel (demod.c): one half period between extrema with
+ * values L < U (q8); modv = U - L, recip = 2^31 / modv (0 when modv is 0),
+ * mod8 = the modulation in DN (saturated at 255); rising: minimum -> maximum.
+ * SIMD versions may write up to FRINGE__ROW_PAD - 1 entries beyond j1 (the
+ * next half period, or nothing anyone reads: the planes are carved with
+ * that margin). */
+struct fringe__demod_seg {
+	uint32_t U, L, modv, recip, mod8;
+	bool rising;
+};
+#define FRINGE__ROW_PAD 16
+void fringe__demod_seg_c(const struct fringe__demod_seg *s, const uint16_t *vf_q8, uint32_t j0, uint32_t j1,
+			 uint16_t *norm_q15, uint16_t *wrapped_turn16, uint8_t *mod);
+
+/* One set of row kernels (simd.c): the path chosen at decoder init. */
+struct fringe__kernels {
+	uint32_t simd; /* enum fringe_simd */
+	const char *name;
+	void (*gather_row)(const struct fringe__gather_row *g, const uint8_t *p, size_t step, uint32_t n, uint8_t *v,
+			   uint8_t *pflag, uint8_t *code);
+	void (*filter_row)(const uint8_t *v_pad, uint32_t len, const uint16_t *kernel_q15, uint32_t taps, uint32_t *acc,
+			   uint16_t *out_q8); /* fringe__filter_q8 */
+	void (*demod_seg)(const struct fringe__demod_seg *s, const uint16_t *vf_q8, uint32_t j0, uint32_t j1,
+			  uint16_t *norm_q15, uint16_t *wrapped_turn16, uint8_t *mod);
+	int32_t (*px_row)(const struct fringe__px_row *r, uint32_t j0, uint32_t j1);
+};
+
+/* Paths compiled in: AVX2 with GCC or clang on x86-64 (function target
+ * attributes, so the library still runs on any x86-64), NEON on aarch64 and
+ * on 32-bit ARM (simd_neon.c built with -mfpu=neon, used where the CPU
+ * reports NEON). FRINGE_NO_SIMD builds the C path alone. */
+#if !defined(FRINGE_NO_SIMD) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define FRINGE__HAVE_AVX2 1
+extern const struct fringe__kernels fringe__kernels_avx2;
+#else
+#define FRINGE__HAVE_AVX2 0
+#endif
+#if !defined(FRINGE_NO_SIMD) && (defined(__aarch64__) || (defined(__arm__) && defined(__linux__)))
+#define FRINGE__HAVE_NEON 1
+extern const struct fringe__kernels fringe__kernels_neon;
+#else
+#define FRINGE__HAVE_NEON 0
+#endif
+
+/* The kernels of path simd (not FRINGE_SIMD_AUTO), or NULL when this
+ * build or CPU lacks it. */
+const struct fringe__kernels *fringe__kernels_of(uint32_t simd);
+/* The best path this build and CPU have. */
+uint32_t fringe__simd_best(void);
+
 /* --- one line of the decoder (decode.c carves it from the workspace) ---- */
 
 /* A line's inputs, planes, extrema and fringes. fringe_decode_lines() carves
@@ -237,6 +319,7 @@ struct fringe__line {
 	const struct fringe_image *img;
 	const struct fringe__classifier *cls; /* NULL in grey mode */
 	const struct fringe_decode_out *out;
+	const struct fringe__kernels *k;
 	uint32_t len;   /* pixels per line (dec->line_len) */
 	uint32_t index; /* this line's number in the frame */
 	/* planes */
@@ -249,6 +332,8 @@ struct fringe__line {
 	uint16_t *wrapped_turn16; /* wrapped phase */
 	uint8_t *mod;             /* U - L of the bounding extrema, DN, saturated at 255 */
 	uint32_t jf, je;          /* pixels [jf, je) are demodulated (jf == je: none) */
+	uint8_t *px_fx, *px_fc;   /* the fringes spread over their pixels (struct fringe__px_row) */
+	uint16_t *px_order;
 	/* extrema of vf_q8, at most len + 1 */
 	uint32_t ne;
 	int32_t *ext_pos_q8; /* px * 256 */
@@ -278,6 +363,6 @@ void fringe__make_fringes(const struct fringe_decoder *dec, struct fringe__line 
 /* order.c: the fringes' orders and proofs; adds to out->stats. */
 void fringe__order(const struct fringe_decoder *dec, struct fringe__line *line);
 /* output.c: the line's pixels into the output planes; returns its valid count. */
-int32_t fringe__write(const struct fringe_decoder *dec, const struct fringe__line *line);
+int32_t fringe__write(const struct fringe_decoder *dec, struct fringe__line *line);
 
 #endif /* FRINGE_INTERNAL_H */

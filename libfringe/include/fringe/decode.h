@@ -79,6 +79,8 @@ struct fringe_decode_config {
 	const int16_t *phase_corr_turn16; /* optional: FRINGE_PHASE_CORR_SIZE entries, correction added
 					     to the wrapped phase, indexed by wrapped phase >> 8 and
 					     linearly interpolated; borrowed */
+	uint32_t simd;          /* enum fringe_simd: the per-pixel path (default AUTO, the best this CPU
+				   has); the host's FRINGE_SIMD=c sets FRINGE_SIMD_C */
 };
 
 #define FRINGE_EDGE_GUARD_OFF 0xFF
