@@ -10,6 +10,13 @@ LIB_HDRS := $(sort $(wildcard libfringe/include/fringe/*.h))
 # vectorise them at -O2 too (clang does by default). Not with DEBUG=1.
 LIB_VECT := $(if $(filter 1,$(DEBUG)),,$(if $(findstring clang,$(CC)),,-ftree-vectorize -fvect-cost-model=dynamic))
 
+# 32-bit ARM: the NEON kernels get -mfpu=neon (only their file; the library
+# picks them at run time where the CPU reports NEON).
+ifneq ($(filter arm%,$(ARCH)),)
+CFLAGS_LIB += -DFRINGE_ARM_NEON
+$(B)/libfringe/src/simd_neon.o: CFLAGS_LIB += -mfpu=neon
+endif
+
 ## lib: libfringe alone (static libfringe.a and the versioned shared library)
 lib: $(LIB_A) $(LIB_SO) $(B)/libfringe.pc
 

@@ -287,7 +287,8 @@ struct fringe__kernels {
 
 /* Paths compiled in: AVX2 with GCC or clang on x86-64 (function target
  * attributes, so the library still runs on any x86-64), NEON on aarch64 and
- * on 32-bit ARM (simd_neon.c built with -mfpu=neon, used where the CPU
+ * on 32-bit ARM Linux when the build defines FRINGE_ARM_NEON and compiles
+ * simd_neon.c with -mfpu=neon (libfringe/module.mk does; used where the CPU
  * reports NEON). FRINGE_NO_SIMD builds the C path alone. */
 #if !defined(FRINGE_NO_SIMD) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define FRINGE__HAVE_AVX2 1
@@ -295,7 +296,7 @@ extern const struct fringe__kernels fringe__kernels_avx2;
 #else
 #define FRINGE__HAVE_AVX2 0
 #endif
-#if !defined(FRINGE_NO_SIMD) && (defined(__aarch64__) || (defined(__arm__) && defined(__linux__)))
+#if !defined(FRINGE_NO_SIMD) && (defined(__aarch64__) || (defined(__arm__) && defined(FRINGE_ARM_NEON)))
 #define FRINGE__HAVE_NEON 1
 extern const struct fringe__kernels fringe__kernels_neon;
 #else

@@ -8,7 +8,9 @@
 
 #if FRINGE__HAVE_NEON && defined(__arm__)
 #include <sys/auxv.h>
+#ifndef HWCAP_ARM_NEON
 #define HWCAP_ARM_NEON (1u << 12) /* AT_HWCAP bit of 32-bit ARM Linux (asm/hwcap.h) */
+#endif
 #endif
 
 static const struct fringe__kernels kernels_c = {
