@@ -115,7 +115,7 @@ static size_t line_carve(uint32_t len, uint32_t taps, uint8_t *ws, struct fringe
 	line->code = take(ws, &o, len);
 	line->pflag = take(ws, &o, len);
 	line->mod = take(ws, &o, len + FRINGE__ROW_PAD);
-	line->vf_q8 = take(ws, &o, 2u * len);
+	line->vf_q8 = take(ws, &o, 2u * (len + FRINGE__ROW_PAD));
 	line->norm_q15 = take(ws, &o, 2u * (len + FRINGE__ROW_PAD));
 	line->wrapped_turn16 = take(ws, &o, 2u * (len + FRINGE__ROW_PAD));
 	line->ext_pos_q8 = take(ws, &o, 4u * (len + 1u));

@@ -78,4 +78,6 @@ void fringe__filter_q8(const uint8_t *v_pad, uint32_t len, const uint16_t *kerne
 void fringe__lowpass(const struct fringe_decoder *dec, struct fringe__line *line)
 {
 	line->k->filter_row(line->v_pad, line->len, dec->kernel_q15, dec->taps, line->acc, line->vf_q8);
+	/* defined values where SIMD kernels read a vector beyond the line's end */
+	memset(line->vf_q8 + line->len, 0, FRINGE__ROW_PAD * sizeof(line->vf_q8[0]));
 }
