@@ -168,11 +168,13 @@ fuzz-run: $(FUZZ_RUN_NAMES:%=$(B)/tests/fuzz/replay_%)
 # --- benchmark (native only) ------------------------------------------------
 BENCH_BIN := $(B)/tests/bench/bench_decode
 A64_LIB_DIR := $(B)-aarch64-size
-$(BENCH_BIN): $(B)/tests/bench/bench_decode.o $(TEST_COMMON_C_OBJS) $(LIB_A)
+# OpenCV (cvtColor, the outside reference) is linked into the benchmark only.
+$(BENCH_BIN): $(B)/tests/bench/bench_decode.o $(B)/tests/bench/opencv_hsv.o $(TEST_COMMON_C_OBJS) $(LIB_A)
 	$(call say,LD,$@)
-	$(Q)$(CC) $(LDFLAGS_SAN) -o $@ $< $(TEST_COMMON_C_OBJS) $(LIB_A) -lpthread -lm
+	$(Q)$(CXX) $(LDFLAGS_SAN) -o $@ $< $(B)/tests/bench/opencv_hsv.o $(TEST_COMMON_C_OBJS) $(LIB_A) \
+		-lopencv_imgproc -lopencv_core -lpthread -lm
 
-## bench: decode benchmark at 1024x768 .. 4056x3040 (native only; BENCH_ARGS=--json for JSON)
+## bench: decode benchmark at 1024x768 .. 4056x3040 per SIMD path, against memcpy and OpenCV's HSV (native only; BENCH_ARGS=--json)
 bench: $(BENCH_BIN)
 	$(Q)text=-1; if [ -z "$(CROSS_COMPILE)" ] && command -v aarch64-linux-gnu-gcc >/dev/null; then \
 		$(MAKE) --no-print-directory -s BUILDDIR=$(A64_LIB_DIR) CROSS_COMPILE=aarch64-linux-gnu- \
@@ -213,4 +215,5 @@ emulated-head:
 .SECONDARY: $(FUZZ_NAMES:%=$(B)/tests/fuzz/%.o) $(B)/tests/fuzz/replay_main.o
 # header dependencies of the fuzz targets and the benchmark (without them a
 # changed header left their objects stale)
--include $(FUZZ_NAMES:%=$(B)/tests/fuzz/%.d) $(B)/tests/fuzz/replay_main.d $(B)/tests/bench/bench_decode.d
+-include $(FUZZ_NAMES:%=$(B)/tests/fuzz/%.d) $(B)/tests/fuzz/replay_main.d $(B)/tests/bench/bench_decode.d \
+	$(B)/tests/bench/opencv_hsv.d

@@ -2,10 +2,14 @@
  * Decode benchmark (make bench): synthetic frames (tests/common camera
  * model, 16 distinct rows tiled to the full height) at 1024x768, 1280x960,
  * 1920x1080 and 4056x3040, decoded by fringe_decode_lines() on 1 thread and
- * on one thread per core (line bands). Reports ns per pixel, frames per
- * second, the ratio to a memcpy of the frame and to one plain RGB -> HSV
- * pass (fringe_rgb_to_hsv_row) measured in the same run (medians of the
- * repeats), workspace and table bytes. --json prints one JSON object.
+ * on one thread per core (line bands), on the C path and on the best SIMD
+ * path this CPU has. Reports ns per pixel, frames per second, and the
+ * ratios to three references timed in the same run on the same frame: a
+ * memcpy of the frame, one plain RGB -> HSV pass of the library
+ * (fringe_rgb_to_hsv_row) and one OpenCV cvtColor BGR -> HSV pass on one
+ * thread (ratio_opencv_hsv, the outside yardstick); every repeat times all
+ * of them in turn and the figures are medians over the repeats. Also
+ * workspace and table bytes. --json prints one JSON object.
  * Options: --json, --repeat N, --sizes WxH[,WxH...], --text-aarch64 BYTES.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -18,6 +22,7 @@
 
 #include "../libfringe/src/internal.h"
 #include "common/frame.h"
+#include "bench/opencv_hsv.h"
 
 static double now(void)
 {
@@ -88,7 +93,9 @@ int main(int argc, char **argv)
 	long text_a64 = -1;
 	static struct fringe_pattern pat;
 	struct fringe_pattern_config pc = {0};
-	char results[8192] = "";
+	char results[16384] = "";
+	uint32_t paths[2];
+	int npaths;
 	size_t rl = 0;
 
 	memcpy(sizes, def_sizes, sizeof(def_sizes));
@@ -130,11 +137,16 @@ int main(int argc, char **argv)
 	pc.height = 768;
 	if (fringe_pattern_init(&pat, &pc) < 0)
 		return 1;
+	/* the paths: C and the best this CPU has */
+	npaths = 1;
+	paths[0] = FRINGE_SIMD_C;
+	if (fringe_simd_name(FRINGE_SIMD_AUTO) && strcmp(fringe_simd_name(FRINGE_SIMD_AUTO), "c") != 0)
+		paths[npaths++] = FRINGE_SIMD_AUTO;
 	if (!json) {
-		printf("libfringe %u.%u.%u decode benchmark (%s path), %d cores, median of %d\n", FRINGE_VERSION_MAJOR,
+		printf("libfringe %u.%u.%u decode benchmark (best path %s), %d cores, median of %d\n", FRINGE_VERSION_MAJOR,
 		       FRINGE_VERSION_MINOR, FRINGE_VERSION_PATCH, fringe_simd_arch(), cores, repeat);
-		printf("%-10s %3s %8s %8s %8s %8s %9s %9s\n", "size", "thr", "ns/px", "fps", "xmemcpy", "xhsv", "ws B/px",
-		       "speedup");
+		printf("%-10s %-5s %3s %8s %8s %8s %8s %8s %9s %9s\n", "size", "simd", "thr", "ns/px", "fps", "xmemcpy",
+		       "xhsv", "xcvhsv", "ws B/px", "speedup");
 	}
 	for (s = 0; s < nsizes; s++) {
 		uint32_t W = sizes[s][0], H = sizes[s][1], y;
@@ -142,14 +154,15 @@ int main(int argc, char **argv)
 		struct frame tile;
 		struct fringe_image img;
 		struct fringe_decode_config cfg;
-		struct fringe_decoder dec;
+		struct fringe_decoder dec[2];
 		struct fringe_decode_out out = {0};
-		size_t ws, n = (size_t)W * H, i;
+		size_t ws = 0, n = (size_t)W * H, i;
 		uint8_t *data, *copy, *sv, *vv;
 		uint16_t *hv;
-		double *t = malloc(sizeof(double) * (size_t)repeat), t_mem, t_hsv, t1 = 0;
+		double *t_mem = malloc(sizeof(double) * (size_t)repeat), *t_hsv = malloc(sizeof(double) * (size_t)repeat);
+		double *t_cv = malloc(sizeof(double) * (size_t)repeat), *t_dec[2][2], m_mem, m_hsv, m_cv;
 		struct job jobs[64];
-		int th, r;
+		int th[2] = {1, cores}, nth = cores > 1 ? 2 : 1, p, k, r;
 
 		sp.pat = &pat;
 		sp.width = W;
@@ -165,11 +178,16 @@ int main(int argc, char **argv)
 		img = (struct fringe_image){data, W, H, 3 * W, FRINGE_FMT_RGB888};
 		frame_decode_config(&sp, &cfg);
 		cfg.height = H;
-		if ((r = fringe_decoder_init(&dec, &cfg)) < 0) {
-			fprintf(stderr, "init: %s\n", fringe_strerror(r));
-			return 1;
+		for (p = 0; p < npaths; p++) {
+			cfg.simd = paths[p];
+			if ((r = fringe_decoder_init(&dec[p], &cfg)) < 0) {
+				fprintf(stderr, "init: %s\n", fringe_strerror(r));
+				return 1;
+			}
+			ws = FRINGE__MAX(ws, fringe_decode_workspace_size(&dec[p]));
+			for (k = 0; k < nth; k++)
+				t_dec[p][k] = malloc(sizeof(double) * (size_t)repeat);
 		}
-		ws = fringe_decode_workspace_size(&dec);
 		out.phase_q16 = malloc(4 * n);
 		out.flags = malloc(n);
 		out.quality = malloc(n);
@@ -180,48 +198,61 @@ int main(int argc, char **argv)
 			jobs[i].work = malloc(ws);
 			jobs[i].ws = ws;
 		}
-		/* references: memcpy of the frame, one RGB -> HSV pass */
+		/* warm-up, then every repeat times each reference and each decode in turn */
 		memcpy(copy, data, 3 * n);
+		bench_opencv_hsv(data, W, H, 3 * W);
+		for (p = 0; p < npaths; p++)
+			for (k = 0; k < nth; k++)
+				decode_once(&dec[p], &img, &out, jobs, th[k]);
 		for (a = 0; a < repeat; a++) {
 			double t0 = now();
 
 			memcpy(copy, data, 3 * n);
-			t[a] = now() - t0;
-		}
-		t_mem = median(t, repeat);
-		for (a = 0; a < repeat; a++) {
-			double t0 = now();
-
+			t_mem[a] = now() - t0;
+			t0 = now();
 			for (y = 0; y < H; y++)
 				fringe_rgb_to_hsv_row(data + (size_t)y * 3 * W, FRINGE_FMT_RGB888, W, hv, sv, vv);
-			t[a] = now() - t0;
-		}
-		t_hsv = median(t, repeat);
-		for (th = 1; th <= cores; th = th == 1 && cores > 1 ? cores : cores + 1) {
-			double tm;
-
-			decode_once(&dec, &img, &out, jobs, th); /* warm-up */
-			for (a = 0; a < repeat; a++)
-				t[a] = decode_once(&dec, &img, &out, jobs, th);
-			tm = median(t, repeat);
-			if (th == 1)
-				t1 = tm;
-			for (i = 0; i < (size_t)th; i++)
-				if (jobs[i].ret < 0) {
-					fprintf(stderr, "decode: %s\n", fringe_strerror(jobs[i].ret));
-					return 1;
+			t_hsv[a] = now() - t0;
+			t_cv[a] = bench_opencv_hsv(data, W, H, 3 * W);
+			for (p = 0; p < npaths; p++)
+				for (k = 0; k < nth; k++) {
+					t_dec[p][k][a] = decode_once(&dec[p], &img, &out, jobs, th[k]);
+					for (i = 0; i < (size_t)th[k]; i++)
+						if (jobs[i].ret < 0) {
+							fprintf(stderr, "decode: %s\n", fringe_strerror(jobs[i].ret));
+							return 1;
+						}
 				}
-			if (!json)
-				printf("%4ux%-5u %3d %8.2f %8.1f %8.1f %8.2f %9.1f %9.2f\n", W, H, th, tm * 1e9 / n, 1 / tm,
-				       tm / t_mem, tm / t_hsv, (double)ws / W, t1 / tm);
-			rl += (size_t)snprintf(results + rl, sizeof(results) - rl,
-					       "%s{\"width\":%u,\"height\":%u,\"threads\":%d,\"ns_per_pixel\":%.3f,\"fps\":%.2f,"
-					       "\"ratio_memcpy\":%.2f,\"ratio_hsv\":%.3f,\"speedup\":%.3f,\"workspace_bytes\":%zu,"
-					       "\"workspace_bytes_per_px_width\":%.2f,\"memcpy_ns_per_pixel\":%.3f,"
-					       "\"hsv_ns_per_pixel\":%.3f}",
-					       rl ? "," : "", W, H, th, tm * 1e9 / n, 1 / tm, tm / t_mem, tm / t_hsv, t1 / tm, ws,
-					       (double)ws / W, t_mem * 1e9 / n, t_hsv * 1e9 / n);
 		}
+		m_mem = median(t_mem, repeat);
+		m_hsv = median(t_hsv, repeat);
+		m_cv = median(t_cv, repeat);
+		for (p = 0; p < npaths; p++) {
+			const char *name = fringe_simd_name(dec[p].cfg.simd);
+			double t1 = median(t_dec[p][0], repeat);
+
+			for (k = 0; k < nth; k++) {
+				double tm = median(t_dec[p][k], repeat);
+
+				if (!json)
+					printf("%4ux%-5u %-5s %3d %8.2f %8.1f %8.1f %8.2f %8.2f %9.1f %9.2f\n", W, H, name, th[k],
+					       tm * 1e9 / n, 1 / tm, tm / m_mem, tm / m_hsv, tm / m_cv, (double)ws / W, t1 / tm);
+				rl += (size_t)snprintf(
+					results + rl, sizeof(results) - rl,
+					"%s{\"width\":%u,\"height\":%u,\"threads\":%d,\"ns_per_pixel\":%.3f,\"fps\":%.2f,"
+					"\"ratio_memcpy\":%.2f,\"ratio_hsv\":%.3f,\"speedup\":%.3f,\"workspace_bytes\":%zu,"
+					"\"workspace_bytes_per_px_width\":%.2f,\"memcpy_ns_per_pixel\":%.3f,"
+					"\"hsv_ns_per_pixel\":%.3f,\"simd\":\"%s\",\"ratio_opencv_hsv\":%.3f,"
+					"\"opencv_hsv_ns_per_pixel\":%.3f}",
+					rl ? "," : "", W, H, th[k], tm * 1e9 / n, 1 / tm, tm / m_mem, tm / m_hsv, t1 / tm, ws,
+					(double)ws / W, m_mem * 1e9 / n, m_hsv * 1e9 / n, name, tm / m_cv, m_cv * 1e9 / n);
+			}
+			for (k = 0; k < nth; k++)
+				free(t_dec[p][k]);
+		}
+		if (!json)
+			printf("%4ux%-5u references: memcpy %.3f, own HSV row %.3f, OpenCV cvtColor HSV %.3f ns/px\n", W, H,
+			       m_mem * 1e9 / n, m_hsv * 1e9 / n, m_cv * 1e9 / n);
 		for (i = 0; i < 64; i++)
 			free(jobs[i].work);
 		free(out.phase_q16);
@@ -232,7 +263,9 @@ int main(int argc, char **argv)
 		free(vv);
 		free(data);
 		free(copy);
-		free(t);
+		free(t_mem);
+		free(t_hsv);
+		free(t_cv);
 		frame_free(&tile);
 	}
 	if (json) {
@@ -246,8 +279,8 @@ int main(int argc, char **argv)
 			printf("%ld bytes\n", text_a64);
 		else
 			printf("not measured (no aarch64 build)\n");
-		printf("targets: <= 10 ns/px on one core, <= 64 B workspace per px of width, <= 64 KiB tables, "
-		       "2-thread speed-up >= 1.8x\n");
+		printf("targets: decode <= 3x one OpenCV HSV pass (xcvhsv) on the best path, <= 64 B workspace per px "
+		       "of width, <= 64 KiB tables, 2-thread speed-up >= 1.8x\n");
 	}
 	return 0;
 }
