@@ -183,6 +183,10 @@ row other-pattern-k4n3        5 "colour sequence"  "$(D ok4)" -- dec ok4 otherk4
 row red-blue-swapped          5 "colour sequence"  "$(D swap)" -- dec swap swapped.png
 row mirrored-pattern          5 "colour sequence"  "$(D mirr)" -- dec mirr mirrored/frame.png
 row keep-going-mixed          4 "1 of 2"           "-" -- dec mixed --keep-going good.png empty.png
+row simd-unknown-path         2 "expected auto, c" "$(D simd0)" -- env FRINGE_SIMD=sse9 "$FRINGE" decode \
+	--calib cal.yaml --out "$(D simd0)" good.png
+row simd-c-path               0 ""                 "$(D simd1)" -- env FRINGE_SIMD=c "$FRINGE" decode \
+	--calib cal.yaml --out "$(D simd1)" good.png
 
 echo "bad_input: calibration files"
 cfile() { local o=$1 c=$2; shift 2; "$FRINGE" decode --calib "$c" --out "$(D "$o")" good.png; }

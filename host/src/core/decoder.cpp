@@ -1,13 +1,42 @@
 #include "core/decoder.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <thread>
 
 namespace fringe {
 
-Status Decoder::init(const fringe_decode_config &cfg, unsigned threads)
+// FRINGE_SIMD=c|avx2|neon forces that per-pixel path (unset or "auto": the best the CPU has);
+// the library reads no environment, so the host fills cfg.simd.
+static Status simd_from_env(uint32_t &simd)
 {
+	const char *e = std::getenv("FRINGE_SIMD");
+	static const struct {
+		const char *name;
+		uint32_t simd;
+	} paths[] = {{"auto", FRINGE_SIMD_AUTO}, {"c", FRINGE_SIMD_C}, {"avx2", FRINGE_SIMD_AVX2}, {"neon", FRINGE_SIMD_NEON}};
+
+	if (!e || !*e)
+		return Status::ok();
+	for (const auto &p : paths)
+		if (std::strcmp(e, p.name) == 0) {
+			if (!fringe_simd_name(p.simd))
+				return {Error::Usage, std::string("FRINGE_SIMD=") + e + ": this build or CPU lacks that path"};
+			simd = p.simd;
+			return Status::ok();
+		}
+	return {Error::Usage, std::string("FRINGE_SIMD=") + e + ": expected auto, c, avx2 or neon"};
+}
+
+Status Decoder::init(const fringe_decode_config &cfg_in, unsigned threads)
+{
+	fringe_decode_config cfg = cfg_in;
+	Status st = simd_from_env(cfg.simd);
+
+	if (!st)
+		return st;
 	dec_ = std::make_unique<fringe_decoder>();
 	int r = fringe_decoder_init(dec_.get(), &cfg);
 	if (r < 0) {
