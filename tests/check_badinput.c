@@ -155,7 +155,7 @@ START_TEST(test_null_and_zero)
 
 	{
 		struct fringe_height_px hp = {0, 1, 1};
-		struct fringe_height_map m = {1, 1, &hp};
+		struct fringe_height_map m = {1, 1, &hp, 0, 0};
 		uint32_t ph = 0;
 		int32_t hum = 0;
 		ck_assert_int_eq(fringe_height_rows(NULL, &ph, NULL, 0, 1, &hum), FRINGE_ERR_INVAL);

@@ -55,7 +55,7 @@ START_TEST(test_rows)
 {
 	enum { WD = 33, HT = 5 };
 	struct fringe_height_px px[WD * HT];
-	struct fringe_height_map map = {WD, HT, px};
+	struct fringe_height_map map = {WD, HT, px, 0, 0};
 	uint32_t phase[WD * HT];
 	uint8_t flags[WD * HT + 8];
 	int32_t h[WD * HT + 8];
@@ -86,6 +86,7 @@ START_TEST(test_rows)
 		if (x < -0.5 || x >= 1.5) {
 			ck_assert(flags[i] & FRINGE_PX_RANGE);
 			ck_assert(!(flags[i] & FRINGE_PX_VALID));
+			ck_assert_int_eq(h[i], FRINGE_HEIGHT_INVALID); /* flagged: no height written */
 			clamped++;
 			continue;
 		}
@@ -110,6 +111,49 @@ START_TEST(test_rows)
 }
 END_TEST
 
+/* The measurement volume: heights outside [zmin, zmax] are flagged RANGE and
+ * not written; inside, the same heights as without a volume. */
+START_TEST(test_volume)
+{
+	enum { N = 64 };
+	struct fringe_height_px px[N];
+	struct fringe_height_map map = {N, 1, px, -5000, 50000};
+	uint32_t phase[N];
+	uint8_t flags[N], flags_free[N];
+	int32_t h[N], h_free[N];
+	int32_t n, n_free;
+	uint32_t i, inside = 0, outside = 0;
+
+	for (i = 0; i < N; i++) {
+		double d = -1.0 + 10.0 * i / N; /* fringes: heights from about -10 to 78 mm */
+
+		ck_assert_int_eq(fringe_height_px_from_model(1.0 / 600, 0.1, 20u << 16, &px[i]), 0);
+		phase[i] = (uint32_t)((int64_t)px[i].ref_phase_q16 + (int64_t)floor(d * 65536));
+		flags[i] = flags_free[i] = FRINGE_PX_VALID;
+	}
+	n = fringe_height_rows(&map, phase, flags, 0, 1, h);
+	map.zmin_um = map.zmax_um = 0;
+	n_free = fringe_height_rows(&map, phase, flags_free, 0, 1, h_free);
+	ck_assert_int_eq(n_free, N);
+	for (i = 0; i < N; i++) {
+		if (h_free[i] >= -5000 && h_free[i] <= 50000) {
+			inside++;
+			ck_assert_int_eq(h[i], h_free[i]);
+			ck_assert_uint_eq(flags[i], FRINGE_PX_VALID);
+		} else {
+			outside++;
+			ck_assert_int_eq(h[i], FRINGE_HEIGHT_INVALID);
+			ck_assert_uint_eq(flags[i], FRINGE_PX_RANGE);
+		}
+	}
+	ck_assert_int_eq(n, (int32_t)inside);
+	ck_assert_uint_ge(inside, 10);
+	ck_assert_uint_ge(outside, 10);
+	map.zmin_um = 1;
+	ck_assert_int_eq(fringe_height_rows(&map, phase, flags, 0, 1, h), FRINGE_ERR_INVAL); /* zmin > zmax */
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("height");
@@ -120,6 +164,7 @@ int main(void)
 	tcase_add_test(tc, test_g_table);
 	tcase_add_test(tc, test_from_model);
 	tcase_add_test(tc, test_rows);
+	tcase_add_test(tc, test_volume);
 	suite_add_tcase(s, tc);
 	sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);

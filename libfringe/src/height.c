@@ -63,13 +63,24 @@ FRINGE_API int32_t fringe_height_g_q30(int32_t x_q30)
 	return g_lookup(x_q30, &c);
 }
 
+FRINGE_API int fringe_height_check(uint64_t valid, uint64_t out_of_volume)
+{
+	uint64_t all = valid + out_of_volume;
+
+	if (all == 0 || out_of_volume > UINT64_MAX / 100)
+		return all == 0 ? 0 : FRINGE_ERR_MISMATCH;
+	return out_of_volume * 100 > all * FRINGE_VOLUME_OUT_MAX_PERCENT ? FRINGE_ERR_MISMATCH : 0;
+}
+
 FRINGE_API int32_t fringe_height_rows(const struct fringe_height_map *map, const uint32_t *phase_q16,
 				      uint8_t *flags, uint32_t y0, uint32_t y1, int32_t *height_um)
 {
 	uint32_t x, y;
 	int32_t valid = 0;
+	const bool bounded = map && (map->zmin_um != 0 || map->zmax_um != 0);
 
-	if (!map || !map->px || !phase_q16 || !height_um || y0 > y1 || y1 > map->height || map->width == 0)
+	if (!map || !map->px || !phase_q16 || !height_um || y0 > y1 || y1 > map->height || map->width == 0 ||
+	    map->zmin_um > map->zmax_um)
 		return FRINGE_ERR_INVAL;
 	for (y = y0; y < y1; y++) {
 		size_t row = (size_t)y * map->width;
@@ -82,22 +93,17 @@ FRINGE_API int32_t fringe_height_rows(const struct fringe_height_map *map, const
 			int32_t g;
 			bool clamped;
 
+			height_um[i] = FRINGE_HEIGHT_INVALID;
 			if ((flags && !(flags[i] & FRINGE_PX_VALID)) || ph == FRINGE_PHASE_INVALID ||
-			    p->ref_phase_q16 == FRINGE_PHASE_INVALID) {
-				height_um[i] = FRINGE_HEIGHT_INVALID;
+			    p->ref_phase_q16 == FRINGE_PHASE_INVALID)
 				continue;
-			}
 			d = (int64_t)ph - (int64_t)p->ref_phase_q16;  /* fringes, 16.16 */
 			xq = (d * p->s_q30) >> 16;                     /* 2.30 (arithmetic shift) */
 			g = g_lookup(xq, &clamped);
 			h = ((int64_t)g * p->m_um + (1 << 29)) >> 30; /* um */
-			if (clamped) {
-				if (flags) {
+			if (clamped || (bounded && (h < map->zmin_um || h > map->zmax_um))) {
+				if (flags)
 					flags[i] = (uint8_t)((flags[i] & ~FRINGE_PX_VALID) | FRINGE_PX_RANGE);
-					height_um[i] = (int32_t)h;
-				} else {
-					height_um[i] = FRINGE_HEIGHT_INVALID;
-				}
 				continue;
 			}
 			height_um[i] = (int32_t)h;
