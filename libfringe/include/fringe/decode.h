@@ -90,7 +90,8 @@ enum fringe_px_flag {
 	FRINGE_PX_SATURATED = 1 << 2, /* a raw channel at saturation_max */
 	FRINGE_PX_NO_ORDER = 1 << 3,  /* fringe order could not be decoded consistently */
 	FRINGE_PX_EDGE = 1 << 4,      /* dropped beside an order jump (depth edge) or a partial fringe */
-	FRINGE_PX_RANGE = 1 << 5      /* height outside the height model's range (set by height.h) */
+	FRINGE_PX_RANGE = 1 << 5,     /* height off the model's table or outside the measurement volume (height.h) */
+	FRINGE_PX_ORDER_2D = 1 << 6   /* order disagrees with the lines around it (fringe_decode_check_orders) */
 };
 
 /* Absolute phase: fringes in 16.16, fringe order K in the high 16 bits and
@@ -176,6 +177,25 @@ FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const s
  * fringe_decode_lines() returns tells that). Lines must show at least 2n
  * complete fringes for a frame to pass. */
 FRINGE_API int fringe_decode_check(const struct fringe_decode_stats *stats);
+
+/* Lines on each side that fringe_decode_check_orders() reads. */
+#define FRINGE_ORDER_CHECK_RADIUS 6
+
+/* The 2-D order check (colour mode), a second pass once every line of the
+ * frame is decoded (at least lines [line0 - R, line1 + R), R =
+ * FRINGE_ORDER_CHECK_RADIUS, clipped to the frame). The fringes run across
+ * the lines, so on a continuous surface a pixel's absolute phase agrees
+ * within half a fringe with the valid pixels at the same position of the R
+ * lines on either side; a pixel that more of them contradict than confirm
+ * (a patch of at most R lines decoded whole fringes off) loses
+ * FRINGE_PX_VALID and gets FRINGE_PX_ORDER_2D. A pixel beside a depth edge
+ * along the lines ties and is kept. Reads out->phase_q16 (never written
+ * here: a dropped pixel keeps its decoded phase, its flags say it is not
+ * valid) and writes out->flags of lines [line0, line1) only, so bands on
+ * threads give the same flags for any split. Returns the number of pixels
+ * dropped (0 in grey mode), or FRINGE_ERR_INVAL. */
+FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, uint32_t line0, uint32_t line1,
+					      const struct fringe_decode_out *out);
 
 /* Estimates the fringe period along the coding direction (camera px, 16.16)
  * from the spacing of the extrema of V over every line of img, as the median

@@ -1,0 +1,167 @@
+/* The 2-D order check (fringe_decode_check_orders, src/consistency.c): a
+ * patch of lines decoded whole fringes off is dropped, a true depth edge
+ * along the lines is kept, any split of the lines gives the same flags, both
+ * orientations, grey mode and bad arguments. */
+#include <check.h>
+#include <string.h>
+
+#include "fringe/fringe.h"
+
+enum { WD = 64, HT = 48 };
+
+static struct fringe_pattern pat;
+static struct fringe_decoder dec;
+
+static void init(uint32_t orientation, uint32_t mode, uint32_t w, uint32_t h)
+{
+	struct fringe_pattern_config pc = {0};
+	struct fringe_decode_config cfg = {0};
+
+	pc.width = 1024;
+	pc.height = 768;
+	ck_assert_int_eq(fringe_pattern_init(&pat, &pc), 0);
+	cfg.pattern = &pat;
+	cfg.mode = mode;
+	cfg.width = w;
+	cfg.height = h;
+	cfg.orientation = orientation;
+	cfg.period_q16 = 16u << 16;
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+}
+
+/* A plane (phase 10 + j / 16 fringes along the line), a top face 3 fringes
+ * further from line 30 on, a 5-line patch (lines 12..16, positions 20..40)
+ * 20 fringes off and an invalid hole; line index l, position j. */
+static uint32_t scene_phase(uint32_t l, uint32_t j)
+{
+	int64_t p = (10 << 16) + (int64_t)j * 4096;
+
+	if (l >= 30)
+		p += 3 << 16;
+	if (l >= 12 && l <= 16 && j >= 20 && j < 40)
+		p += 20 << 16;
+	if (l == 5 && j == 7)
+		return FRINGE_PHASE_INVALID;
+	return (uint32_t)p;
+}
+
+static void fill(uint32_t *phase, uint8_t *flags, uint32_t w, uint32_t h, bool vertical)
+{
+	uint32_t x, y;
+
+	for (y = 0; y < h; y++)
+		for (x = 0; x < w; x++) {
+			size_t i = (size_t)y * w + x;
+
+			phase[i] = vertical ? scene_phase(y, x) : scene_phase(x, y);
+			flags[i] = phase[i] == FRINGE_PHASE_INVALID ? FRINGE_PX_DARK : FRINGE_PX_VALID;
+		}
+}
+
+static void check_scene(const uint8_t *flags, uint32_t w, uint32_t h, bool vertical)
+{
+	uint32_t x, y;
+
+	for (y = 0; y < h; y++)
+		for (x = 0; x < w; x++) {
+			uint32_t l = vertical ? y : x, j = vertical ? x : y;
+			uint8_t f = flags[(size_t)y * w + x];
+
+			if (l == 5 && j == 7)
+				ck_assert_uint_eq(f, FRINGE_PX_DARK);
+			else if (l >= 12 && l <= 16 && j >= 20 && j < 40)
+				ck_assert_uint_eq(f, FRINGE_PX_ORDER_2D); /* the patch */
+			else
+				ck_assert_uint_eq(f, FRINGE_PX_VALID); /* the plane, the face and both sides of the edge */
+		}
+}
+
+START_TEST(test_patch_and_edge)
+{
+	static uint32_t phase[WD * HT];
+	static uint8_t flags[WD * HT];
+
+	init(FRINGE_VERTICAL, FRINGE_MODE_COLOUR, WD, HT);
+	fill(phase, flags, WD, HT, true);
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 0, HT, &(struct fringe_decode_out){.phase_q16 = phase, .flags = flags}), 5 * 20);
+	check_scene(flags, WD, HT, true);
+	/* the phase plane is the other bands' context: never written */
+	ck_assert_uint_eq(phase[14 * WD + 30], scene_phase(14, 30));
+}
+END_TEST
+
+START_TEST(test_any_split)
+{
+	static uint32_t phase[WD * HT];
+	static uint8_t one[WD * HT], split[WD * HT];
+	struct fringe_decode_out o = {0};
+	uint32_t cuts[] = {0, 1, 13, 14, 15, 29, 30, 31, 47, HT}, i;
+	int32_t n = 0, n1;
+
+	init(FRINGE_VERTICAL, FRINGE_MODE_COLOUR, WD, HT);
+	fill(phase, one, WD, HT, true);
+	memcpy(split, one, sizeof one);
+	o.phase_q16 = phase;
+	o.flags = one;
+	n1 = fringe_decode_check_orders(&dec, 0, HT, &o);
+	o.flags = split;
+	for (i = 0; i + 1 < sizeof cuts / sizeof cuts[0]; i++)
+		n += fringe_decode_check_orders(&dec, cuts[i], cuts[i + 1], &o);
+	ck_assert_int_eq(n, n1);
+	ck_assert_mem_eq(one, split, sizeof one);
+}
+END_TEST
+
+START_TEST(test_horizontal)
+{
+	static uint32_t phase[HT * WD];
+	static uint8_t flags[HT * WD];
+
+	/* lines are camera columns: a frame HT wide and WD high */
+	init(FRINGE_HORIZONTAL, FRINGE_MODE_COLOUR, HT, WD);
+	fill(phase, flags, HT, WD, false);
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 0, HT, &(struct fringe_decode_out){.phase_q16 = phase, .flags = flags}), 5 * 20);
+	check_scene(flags, HT, WD, false);
+}
+END_TEST
+
+START_TEST(test_grey_and_args)
+{
+	static uint32_t phase[WD * HT];
+	static uint8_t flags[WD * HT];
+	struct fringe_decode_out o = {0};
+
+	init(FRINGE_VERTICAL, FRINGE_MODE_COLOUR, WD, HT);
+	fill(phase, flags, WD, HT, true);
+	ck_assert_int_eq(fringe_decode_check_orders(NULL, 0, HT, &o), FRINGE_ERR_INVAL);
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 0, HT, NULL), FRINGE_ERR_INVAL);
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 0, HT, &o), FRINGE_ERR_INVAL); /* no planes */
+	o.phase_q16 = phase;
+	o.flags = flags;
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 2, 1, &o), FRINGE_ERR_INVAL);
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 0, HT + 1, &o), FRINGE_ERR_INVAL);
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 3, 3, &o), 0);
+	init(FRINGE_VERTICAL, FRINGE_MODE_GREY, WD, HT);
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 0, HT, &o), 0); /* wrapped phase: nothing to check */
+	ck_assert_uint_eq(flags[14 * WD + 30], FRINGE_PX_VALID);
+}
+END_TEST
+
+int main(void)
+{
+	Suite *s = suite_create("orders");
+	TCase *tc = tcase_create("core");
+	SRunner *sr;
+	int failed;
+
+	tcase_add_test(tc, test_patch_and_edge);
+	tcase_add_test(tc, test_any_split);
+	tcase_add_test(tc, test_horizontal);
+	tcase_add_test(tc, test_grey_and_args);
+	suite_add_tcase(s, tc);
+	sr = srunner_create(s);
+	srunner_run_all(sr, CK_NORMAL);
+	failed = srunner_ntests_failed(sr);
+	srunner_free(sr);
+	return failed ? 1 : 0;
+}
