@@ -439,9 +439,9 @@ START_TEST(test_file_roundtrip_and_damage)
 	// Wrong version.
 	{
 		std::string t = text;
-		size_t p = t.find("\nversion: 1\n");
+		size_t p = t.find("\nversion: ");
 		ck_assert(p != std::string::npos);
-		t.replace(p, 12, "\nversion: 7\n");
+		t.replace(p, t.find('\n', p + 1) - p, "\nversion: 7");
 		expect_fail(t, "version 7");
 	}
 	// Wrong size: for another camera, and an array that does not match.

@@ -107,7 +107,7 @@ head -c 4000 /dev/urandom > random.jpg
 
 # Calibration variants.
 head -c 6000 cal.yaml > cal_truncated.yaml
-sed 's/^version: 1$/version: 2/' cal.yaml > cal_version.yaml
+sed 's/^version: [0-9]*$/version: 99/' cal.yaml > cal_version.yaml
 sed 's/^checksum: .*/checksum: 0123456789abcdef/' cal.yaml > cal_checksum.yaml
 sed '0,/geometric: \[ [^,]*,/s//geometric: [ .nan,/' cal.yaml > cal_nan.yaml
 sed '0,/geometric: \[ [^,]*,/s//geometric: [ .inf,/' cal.yaml > cal_inf.yaml
@@ -188,7 +188,7 @@ echo "bad_input: calibration files"
 cfile() { local o=$1 c=$2; shift 2; "$FRINGE" decode --calib "$c" --out "$(D "$o")" good.png; }
 row calib-missing             3 "cannot open"      "$(D c0)" -- cfile c0 nothere.yaml
 row calib-truncated           6 "truncated"        "$(D c1)" -- cfile c1 cal_truncated.yaml
-row calib-other-version       6 "version 2"        "$(D c2)" -- cfile c2 cal_version.yaml
+row calib-other-version       6 "version 99"       "$(D c2)" -- cfile c2 cal_version.yaml
 row calib-bad-checksum        6 "checksum"         "$(D c3)" -- cfile c3 cal_checksum.yaml
 row calib-nan                 6 "checksum"          "$(D c4)" -- cfile c4 cal_nan.yaml
 row calib-inf                 6 "checksum"          "$(D c5)" -- cfile c5 cal_inf.yaml

@@ -37,7 +37,13 @@ options:
   --targets LIST            planes at known heights: FILE=HEIGHT_MM[,FILE=HEIGHT_MM...]
   --objects LIST            objects of known height on the plane (e.g. a gauge block), same form
   --model auto|per-pixel|geometric   auto: per-pixel with >= 2 planes, else geometric
-  --compensate N            run the compensation loop first, at most N iterations (default 0: off)
+  --volume ZMIN,ZMAX        the measurement volume in mm above the reference plane: heights
+                            outside are not valid (default: the targets' range widened on each
+                            side by 1.5 times that range, at least 10 mm; 0..40 mm: -60,100)
+  --compensate N            run the compensation loop first, at most N iterations (default 0: off;
+                            on recorded frames only the camera-side table can be fitted, and it is
+                            fitted without asking when the phase error is above 0.5 % of 2 pi)
+  --strict                  fail (exit 6) when the reference plane's phase error stays above 0.3 %
   --profile FILE            use a compensated profile from `fringe compensate`
   --pattern FILE            pattern description (default: the default pattern at the projector size)
   --camera-scene SCENE      recorded frames: take the camera model from this scene file
@@ -226,7 +232,7 @@ Status wait_enter(const Args &a, double seconds, const std::string &prompt)
 Status run(const Args &a)
 {
 	Status s = a.only({"reference", "targets", "objects", "model", "compensate", "profile", "pattern", "camera-scene",
-			   "verify", "wait", "seed", "camera-scale", "out", "board", "config"});
+			   "verify", "wait", "seed", "camera-scale", "out", "board", "config", "volume", "strict"});
 	if (!s)
 		return s;
 	long iters, seed;
@@ -244,6 +250,21 @@ Status run(const Args &a)
 		opt.model = calib::ModelType::Geometric;
 	else if (model != "auto")
 		return {Error::Usage, "--model is auto, per-pixel or geometric"};
+	if (a.has("volume")) {
+		const std::string v = a.str("volume");
+		char *end = nullptr;
+		double lo = std::strtod(v.c_str(), &end), hi = 0;
+		bool ok = end && end != v.c_str() && *end == ',';
+		if (ok) {
+			const char *p2 = end + 1;
+			hi = std::strtod(p2, &end);
+			ok = end != p2 && *end == '\0';
+		}
+		if (!ok || !std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi) || lo < -10000 || hi > 10000)
+			return {Error::Usage, "--volume: '" + v + "' is not ZMIN,ZMAX in mm with ZMIN < ZMAX"};
+		opt.volume_mm[0] = lo;
+		opt.volume_mm[1] = hi;
+	}
 	std::vector<std::pair<std::string, double>> planes, objects;
 	if (a.has("targets") && !(s = parse_list(a.str("targets"), "targets", planes)))
 		return s;
@@ -323,6 +344,14 @@ Status run(const Args &a)
 		return s;
 	opt.compensate = iters > 0;
 	opt.comp.max_iterations = static_cast<int>(iters);
+	opt.recorded = !board.real && !board.sim;
+	opt.strict = a.has("strict");
+	if (opt.recorded && iters > 0) {
+		info(a, "--compensate on recorded frames: a recorded frame does not change with the projected pattern, "
+			"so only the camera-side correction table is fitted (to pre-distort the pattern, run "
+			"`fringe compensate` on the head)");
+		opt.comp.max_iterations = 0;
+	}
 	opt.attempts = wait_s > 0 ? 3 : 1;
 	opt.prompt = [&](const std::string &m) { return wait_enter(a, wait_s, m); };
 	opt.log = [&](const std::string &m) { info(a, m); };
@@ -371,6 +400,9 @@ Status run(const Args &a)
 	} else {
 		info(a, "per-pixel: not fitted (" + f.per_pixel_error + ")");
 	}
+	info(a, "measurement volume " + fmt(cal.volume_mm[0], 1) + " .. " + fmt(cal.volume_mm[1], 1) +
+			" mm above the reference plane" + (a.has("volume") ? " (--volume)" : " (from the targets)") +
+			": heights outside are not valid");
 	info(a, "calibrate: model " + std::string(calib::model_name(cal.model)) + ", " +
 			std::to_string(cal.height_valid) + " pixels, wrote " + a.str("out"));
 	Verify v;
@@ -397,6 +429,12 @@ Status run(const Args &a)
 		j.num("reference_mape_percent", rep.reference_error.mape_percent);
 		j.num("reference_std_percent", rep.reference_error.std_percent);
 		j.num("reference_mxape_percent", rep.reference_error.mxape_percent);
+		j.boolean("auto_phase_corr", rep.auto_corr);
+		if (rep.auto_corr)
+			j.num("mape_before_phase_corr_percent", rep.error_before_corr);
+		if (!rep.advice.empty())
+			j.str("advice", rep.advice);
+		j.begin_array("volume_mm").num(nullptr, cal.volume_mm[0]).num(nullptr, cal.volume_mm[1]).end_array();
 		if (rep.compensated) {
 			j.begin_array("iterations");
 			for (const auto &r : rep.comp.iterations)

@@ -1,8 +1,17 @@
 #include "calib/calibrate.hpp"
 
+#include <cstdio>
+
 namespace fringe::calib {
 
 namespace {
+
+std::string pct(double x)
+{
+	char b[32];
+	std::snprintf(b, sizeof b, "%.3f", x);
+	return b;
+}
 
 // Captures with the calibration's pattern until the frame and its decode
 // pass the checks (or attempts run out).
@@ -82,10 +91,41 @@ Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t 
 		return s.context("reference plane");
 	if (!(s = set_reference(cal, phase, opt.compact_max_percent)))
 		return s;
-	{
-		PixelFrame pf(w, h, &cal.camera);
-		rep.reference_error = phase_error(phase, pf, cal.reference.model);
-		cal.phase_error_percent = rep.reference_error.mape_percent;
+	PixelFrame pf(w, h, &cal.camera);
+	rep.reference_error = phase_error(phase, pf, cal.reference.model);
+	// 3b. Gamma the user forgot: recorded frames with a large phase error and
+	// no table get the camera-side table fitted from the same frame.
+	if (opt.recorded && !opt.compensate && cal.phase_corr.empty() &&
+	    rep.reference_error.mape_percent > kAutoCorrPercent) {
+		CompensateOptions co = opt.comp;
+		co.max_iterations = 0; // the frame cannot change: the table only
+		co.phase_corr = true;
+		CompensateResult cr;
+		if (!(s = compensate(reference.capture, cal, co, cr)))
+			return s.context("camera-side correction table");
+		if (!cr.phase_corr.empty()) {
+			rep.auto_corr = true;
+			rep.error_before_corr = rep.reference_error.mape_percent;
+			cal.phase_corr = cr.phase_corr;
+			if (!(s = accepted_capture(ref_again, cal, opt, ref_prompt, frame, dec, phase, rep.reference_check)) ||
+			    !(s = set_reference(cal, phase, opt.compact_max_percent)))
+				return s.context("reference plane");
+			rep.reference_error = phase_error(phase, pf, cal.reference.model);
+			log("reference plane: phase error " + pct(rep.error_before_corr) + " % of 2 pi is above " +
+			    pct(kAutoCorrPercent) + " % (uncompensated projector gamma?): fitted the camera-side "
+			    "correction table from the recorded frame, now " + pct(rep.reference_error.mape_percent) +
+			    " %");
+		}
+	}
+	cal.phase_error_percent = rep.reference_error.mape_percent;
+	if (rep.reference_error.mape_percent > kAdvicePercent) {
+		rep.advice = "the reference plane's phase error is " + pct(rep.reference_error.mape_percent) +
+			     " % of 2 pi (above " + pct(kAdvicePercent) +
+			     " %): heights will carry gamma ripple and fringe-order errors; compensate the projector on the "
+			     "head (fringe compensate --board ... --out comp) and calibrate with --profile comp/profile.yaml";
+		if (opt.strict)
+			return {Error::Calibration, rep.advice};
+		log("advice: " + rep.advice);
 	}
 	// 4. The targets.
 	std::vector<HeightTarget> ht;
@@ -112,6 +152,10 @@ Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t 
 	s = fit_models(cal, ht, opt.model, rep.fit);
 	if (!s)
 		return s;
+	if (opt.volume_mm[0] < opt.volume_mm[1]) {
+		cal.volume_mm[0] = opt.volume_mm[0];
+		cal.volume_mm[1] = opt.volume_mm[1];
+	}
 	cal.note = std::string("model ") + model_name(cal.model) + (rep.compensated ? ", compensated" : "");
 	return Status::ok();
 }

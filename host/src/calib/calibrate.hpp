@@ -26,17 +26,33 @@ struct CalibrateOptions {
 	CaptureLimits limits;
 	double compact_max_percent = 0.5;  // keep the reference compact below this model residual
 	int attempts = 1;                  // captures tried per target before giving up (>1: interactive)
+	double volume_mm[2] = {0, 0};      // the measurement volume (mm) if lo < hi, else from the targets
+	// Recorded frames: the capture cannot change with the projected pattern,
+	// so only the camera-side table can be fitted; it is fitted without
+	// being asked when the reference plane's phase error is above
+	// kAutoCorrPercent and no table was given.
+	bool recorded = false;
+	bool strict = false;               // a phase error above kAdvicePercent after all is an error
 	// Asks the user to place a target; returns an error to abort.
 	std::function<Status(const std::string &prompt)> prompt;
 	std::function<void(const std::string &)> log;
 	std::function<void(const IterationReport &)> on_iteration;
 };
 
+// Reference-plane phase error (MAPE, % of 2 pi) above which calibration from
+// recorded frames fits the camera-side table itself, and above which it
+// advises compensating the projector (and --strict refuses).
+constexpr double kAutoCorrPercent = 0.5;
+constexpr double kAdvicePercent = 0.3;
+
 struct CalibrateReport {
 	DecodeSetupReport setup;
 	bool compensated = false;
 	CompensateResult comp;
 	PhaseError reference_error; // reference plane with the final pattern, vs its projective fit
+	bool auto_corr = false;     // the camera-side table was fitted without being asked (recorded frames)
+	double error_before_corr = 0; // then: the MAPE before it
+	std::string advice;         // non-empty when the phase error is above kAdvicePercent
 	CaptureCheck reference_check;
 	std::vector<CaptureCheck> target_checks;
 	FitReport fit;

@@ -1,7 +1,9 @@
 #include "calib/calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -147,7 +149,21 @@ fringe_height_map Calibration::height_map() const
 	m.width = width;
 	m.height = height;
 	m.px = height_px.data();
+	m.zmin_um = static_cast<int32_t>(std::lround(volume_mm[0] * 1000.0));
+	m.zmax_um = static_cast<int32_t>(std::lround(volume_mm[1] * 1000.0));
 	return m;
+}
+
+void default_volume(const std::vector<double> &heights, double volume_mm[2])
+{
+	double lo = 0, hi = 0;
+	for (double h : heights) {
+		lo = std::min(lo, h);
+		hi = std::max(hi, h);
+	}
+	const double margin = std::max(10.0, 1.5 * (hi - lo));
+	volume_mm[0] = lo - margin;
+	volume_mm[1] = hi + margin;
 }
 
 fringe_decode_config decode_config(const Calibration &cal)
@@ -198,6 +214,20 @@ Status apply(const Calibration &cal, ScanResult &res)
 				       hum.data());
 	if (n < 0)
 		return {Error::Internal, std::string("height: ") + fringe_strerror(n)};
+	if (flags) {
+		const long out = static_cast<long>(cv::countNonZero((res.decode.flags & FRINGE_PX_RANGE) != 0));
+		if (fringe_height_check(uint64_t(n), uint64_t(out)) == FRINGE_ERR_MISMATCH) {
+			char m[400];
+			std::snprintf(m, sizeof m,
+				      "%.0f %% of the decoded pixels give heights outside the calibration's measurement "
+				      "volume (%.1f .. %.1f mm): a frame the calibration does not fit (scaled by another lens "
+				      "or camera distance, flipped, the pattern image itself, another head), or a scene "
+				      "outside the volume (calibrate with --volume); nothing written",
+				      100.0 * double(out) / double(out + n), cal.volume_mm[0], cal.volume_mm[1]);
+			return {Error::NoFringes, m};
+		}
+	}
+	res.projector_period_px = cal.pattern.period_q16 / 65536.0;
 	res.height_mm.create(h, w, CV_32FC1);
 	res.points.create(h, w, CV_32FC3);
 	const float nanf = std::numeric_limits<float>::quiet_NaN();
@@ -208,7 +238,7 @@ Status apply(const Calibration &cal, ScanResult &res)
 		cv::Vec3f *pp = res.points.ptr<cv::Vec3f>(v);
 		for (int u = 0; u < w; u++) {
 			int32_t um = hum[size_t(v) * w + u];
-			if (um == FRINGE_HEIGHT_INVALID) {
+			if (um == FRINGE_HEIGHT_INVALID || (flags && !(flags[size_t(v) * w + u] & FRINGE_PX_VALID))) {
 				hp[u] = nanf;
 				pp[u] = cv::Vec3f(nanf, nanf, nanf);
 				continue;
@@ -281,6 +311,8 @@ uint64_t content_hash(const Calibration &c)
 	H.vec(c.target_heights_mm);
 	H.vec(c.target_rms_mm);
 	H.pod(c.phase_error_percent);
+	H.pod(c.volume_mm[0]);
+	H.pod(c.volume_mm[1]);
 	return H.value();
 }
 
@@ -373,6 +405,7 @@ Status save(const Calibration &c, const std::string &path)
 		write_doubles(fs, "target_rms_mm", c.target_rms_mm);
 		fs << "phase_error_percent" << c.phase_error_percent;
 		fs << "}";
+		write_doubles(fs, "volume_mm", {c.volume_mm[0], c.volume_mm[1]});
 		fs << "checksum" << hex64(content_hash(c));
 		fs << kEndKey << kEndValue;
 		text = fs.releaseAndGetString();
@@ -586,6 +619,13 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		read_doubles(rep["target_heights_mm"], c.target_heights_mm);
 		read_doubles(rep["target_rms_mm"], c.target_rms_mm);
 		c.phase_error_percent = static_cast<double>(rep["phase_error_percent"]);
+		std::vector<double> vol;
+		read_doubles(fs["volume_mm"], vol);
+		if (vol.size() != 2)
+			return bad("wrong size: the measurement volume has " + std::to_string(vol.size()) +
+				   " values, expected 2 (lowest, highest height in mm)");
+		c.volume_mm[0] = vol[0];
+		c.volume_mm[1] = vol[1];
 		checksum = static_cast<std::string>(fs["checksum"]);
 
 		// 3. Sizes.
@@ -660,6 +700,9 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 			return bad("out of range: a geometric model without a camera model");
 		if (!(c.reference.model_rms_percent >= 0))
 			return bad("out of range: reference model residual");
+		if (!(c.volume_mm[0] < c.volume_mm[1] && c.volume_mm[0] > -1e6 && c.volume_mm[1] < 1e6))
+			return bad("out of range: measurement volume " + std::to_string(c.volume_mm[0]) + " .. " +
+				   std::to_string(c.volume_mm[1]) + " mm");
 	} catch (const std::exception &e) {
 		return bad(std::string("the file is damaged (YAML: ") + e.what() + ")");
 	}

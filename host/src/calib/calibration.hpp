@@ -30,7 +30,7 @@
 namespace fringe::calib {
 
 // Version of the file layout; bump on any change of keys or meaning.
-constexpr int kFileVersion = 1;
+constexpr int kFileVersion = 2; // 2: the measurement volume
 
 enum class ModelType : int { None = 0, Geometric = 1, PerPixel = 2 };
 const char *model_name(ModelType t);
@@ -66,6 +66,10 @@ struct Calibration {
 	// Fit report (kept in the file for reference).
 	std::vector<double> target_heights_mm, target_rms_mm;
 	double phase_error_percent = 0; // reference-plane MAPE with the stored profile and correction
+	// The measurement volume, mm above the reference plane: heights outside
+	// are not valid (FRINGE_PX_RANGE). From the targets with a margin
+	// (default_volume), or given (fringe calibrate --volume).
+	double volume_mm[2] = {0, 0};
 
 	// Derived at build()/load(), not stored: the libfringe per-pixel height map.
 	std::vector<fringe_height_px> height_px;
@@ -85,6 +89,12 @@ struct Calibration {
 	}
 };
 
+// The default measurement volume for targets at these heights (mm): from
+// the lowest (or the reference plane, 0) to the highest, widened on each side
+// by 1.5 times the targets' span, at least 10 mm (0..40 mm targets: -60 .. 100 mm;
+// the thesis scenes reach 80 mm).
+void default_volume(const std::vector<double> &target_heights_mm, double volume_mm[2]);
+
 // The decoder configuration a calibration implies (borrows cal.pattern and
 // cal.phase_corr: cal must outlive the decoder).
 fringe_decode_config decode_config(const Calibration &cal);
@@ -95,7 +105,11 @@ Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &pro
 
 // Fills result.height_mm (CV_32FC1, NaN where invalid) and result.points
 // (CV_32FC3 world mm, NaN where invalid or without a camera model) from
-// result.decode; updates result.decode.flags (FRINGE_PX_RANGE).
+// result.decode; updates result.decode.flags (FRINGE_PX_RANGE: off the model
+// or outside the measurement volume). Only pixels still flagged
+// FRINGE_PX_VALID get a height or a point. Error::NoFringes (nothing filled)
+// when the frame does not fit the calibrated head (fringe_height_check: too
+// many pixels outside the volume).
 Status apply(const Calibration &cal, ScanResult &result);
 
 // The file.

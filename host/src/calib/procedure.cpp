@@ -348,6 +348,10 @@ Status fit_models(Calibration &cal, const std::vector<HeightTarget> &targets, Mo
 			cal.target_rms_mm.push_back(rep.geometric.target_rms_mm[i]);
 		}
 	}
+	std::vector<double> seen;
+	for (const HeightTarget &t : targets)
+		seen.push_back(t.height_mm);
+	default_volume(seen, cal.volume_mm);
 	rep.model = want;
 	return cal.build();
 }

@@ -96,7 +96,8 @@ struct FitReport {
 
 // Fits the models from the targets' phase maps and stores `want` (None =
 // per-pixel when there are >= 2 plane targets, else geometric) in cal
-// (a, b and the parameters), then builds the height map.
+// (a, b and the parameters) and the default measurement volume of the
+// targets' heights (default_volume), then builds the height map.
 Status fit_models(Calibration &cal, const std::vector<HeightTarget> &targets, ModelType want, FitReport &rep);
 
 } // namespace fringe::calib
