@@ -26,8 +26,12 @@ options:
   --truth DIR     ground truth folder from fringe sim
   --mask FILE     only pixels where this 8-bit image is nonzero count (one scene only)
   --gross MM      gross-error threshold (default 1)
+  --phase FILE    also the fringe-order errors: FILE is the decode's phase.tiff (--outputs
+                  phase), compared with DIR/proj_col.tiff (vertical fringes; one scene only)
+  --period PX     the pattern's period in projector px (default 16, the default pattern)
   --json          one JSON object per scene and line: scene, mean_mm, mean_abs_mm,
                   rms_mm, p95_mm, max_mm, coverage, gross_rate, valid, lit_seen, outside
+                  (with --phase: order_compared, order_wrong, wrong_order_rate, order_worst_px)
 
 example:
   fringe eval --height out/scan/height.tiff --truth out/cuboid --json
@@ -70,11 +74,11 @@ std::string scene_name(const std::string &dir)
 
 Status run(const Args &a)
 {
-	Status s = a.only({"height", "truth", "mask", "gross"});
+	Status s = a.only({"height", "truth", "mask", "gross", "phase", "period"});
 	if (!s)
 		return s;
-	double gross;
-	if (!(s = a.num("gross", 1.0, 1e-6, 1e6, gross)))
+	double gross, period;
+	if (!(s = a.num("gross", 1.0, 1e-6, 1e6, gross)) || !(s = a.num("period", 16.0, 1.0, 65535.0, period)))
 		return s;
 	std::vector<std::pair<std::string, std::string>> jobs;
 	if (a.has("height") || a.has("truth")) {
@@ -97,6 +101,16 @@ Status run(const Args &a)
 		if (!(s = read_mask(a.str("mask"), mask)))
 			return s;
 	}
+	OrderErrors oe;
+	const bool orders = a.has("phase");
+	if (orders) {
+		if (jobs.size() != 1)
+			return {Error::Usage, "--phase applies to one scene only"};
+		cv::Mat pos, col;
+		if (!(s = read_float(a.str("phase"), pos)) || !(s = read_float(jobs[0].second + "/proj_col.tiff", col)) ||
+		    !(s = order_errors(pos, col, period, oe)))
+			return s;
+	}
 	if (!a.json && !a.quiet)
 		std::printf("%-16s %9s %9s %9s %9s %9s %8s %8s\n", "scene", "mean_mm", "mabs_mm", "rms_mm", "p95_mm",
 			    "max_mm", "cover", "gross");
@@ -114,11 +128,18 @@ Status run(const Args &a)
 			j.begin_object().str("scene", name).num("mean_mm", e.mean_mm).num("mean_abs_mm", e.mean_abs_mm);
 			j.num("rms_mm", e.rms_mm).num("p95_mm", e.p95_mm).num("max_mm", e.max_mm);
 			j.num("coverage", e.coverage).num("gross_rate", e.gross_rate).integer("valid", e.valid);
-			j.integer("lit_seen", e.lit_seen).integer("outside", e.outside).end_object();
+			j.integer("lit_seen", e.lit_seen).integer("outside", e.outside);
+			if (orders)
+				j.integer("order_compared", oe.compared).integer("order_wrong", oe.wrong)
+					.num("wrong_order_rate", oe.rate).num("order_worst_px", oe.worst_px);
+			j.end_object();
 			std::printf("%s\n", j.text().c_str());
 		} else if (!a.quiet) {
 			std::printf("%-16s %9.4f %9.4f %9.4f %9.4f %9.4f %7.2f%% %7.3f%%\n", name.c_str(), e.mean_mm,
 				    e.mean_abs_mm, e.rms_mm, e.p95_mm, e.max_mm, 100 * e.coverage, 100 * e.gross_rate);
+			if (orders)
+				std::printf("%-16s wrong fringe order: %ld of %ld pixels (%.4f %%), worst %.1f projector px\n",
+					    "", oe.wrong, oe.compared, 100 * oe.rate, oe.worst_px);
 		}
 	}
 	return Status::ok();

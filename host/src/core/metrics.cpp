@@ -6,6 +6,28 @@
 
 namespace fringe {
 
+Status order_errors(const cv::Mat &pos, const cv::Mat &truth, double period_px, OrderErrors &out)
+{
+	out = OrderErrors();
+	if (pos.type() != CV_32FC1 || truth.type() != CV_32FC1 || pos.size() != truth.size())
+		return {Error::BadInput, "order errors: the position and its truth must be 32-bit float images of one size"};
+	if (!(period_px > 0))
+		return {Error::Usage, "order errors: the period must be positive"};
+	for (int v = 0; v < pos.rows; v++) {
+		const float *p = pos.ptr<float>(v), *t = truth.ptr<float>(v);
+		for (int u = 0; u < pos.cols; u++) {
+			if (!std::isfinite(p[u]) || !std::isfinite(t[u]))
+				continue;
+			const double e = std::abs(double(p[u]) - double(t[u]));
+			out.compared++;
+			out.wrong += e > 0.5 * period_px;
+			out.worst_px = std::max(out.worst_px, e);
+		}
+	}
+	out.rate = out.compared ? double(out.wrong) / double(out.compared) : 0.0;
+	return Status::ok();
+}
+
 Status height_errors(const cv::Mat &height_mm, const cv::Mat &truth_mm, const cv::Mat &lit_seen,
 		     HeightErrors &out, const cv::Mat &mask, double gross_mm)
 {

@@ -29,4 +29,17 @@ struct HeightErrors {
 Status height_errors(const cv::Mat &height_mm, const cv::Mat &truth_mm, const cv::Mat &lit_seen,
 		     HeightErrors &out, const cv::Mat &mask = cv::Mat(), double gross_mm = 1.0);
 
+// Fringe-order errors: a pixel whose decoded projector coding position
+// (position_px, CV_32FC1 projector px, NaN where invalid: phase.tiff) is off
+// the true one (truth_px, the simulator's proj_col or proj_row) by more than
+// half a fringe period has a wrong order (its height is gross however good
+// the demodulation).
+struct OrderErrors {
+	long compared = 0;     // pixels with a finite position and truth
+	long wrong = 0;        // of them, off by more than period / 2
+	double rate = 0;       // wrong / compared
+	double worst_px = 0;   // largest |position - truth|, projector px
+};
+Status order_errors(const cv::Mat &position_px, const cv::Mat &truth_px, double period_px, OrderErrors &out);
+
 } // namespace fringe

@@ -18,6 +18,8 @@ struct ScanResult {
 	cv::Mat height_mm;    // CV_32FC1 height above the reference plane, NaN where invalid
 	cv::Mat points;       // CV_32FC3 x, y, z (mm, world frame) per pixel, NaN where invalid
 	cv::Mat colour;       // CV_8UC3, BGR: surface colour estimated from the frame (optional)
+	double projector_period_px = 0; // the pattern's period (projector px; set by the calibration):
+					// projector coding position = phase (fringes) * period - 0.5
 	uint64_t sequence = 0;    // camera frame counter
 	int64_t timestamp_ns = 0; // camera frame timestamp, CLOCK_MONOTONIC
 	std::string source;       // where the frame came from (file path, camera id, scene)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include "io/atomic_file.hpp"
 
@@ -18,7 +19,8 @@ const char *output_options_help()
 {
 	return "Output options:\n"
 	       "  --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff,\n"
-	       "                    mask, preview, report, all, none (default ply,png16,tiff,mask,preview)\n"
+	       "                    mask, preview, report, phase, all, none (default\n"
+	       "                    ply,png16,tiff,mask,preview)\n"
 	       "  --profile SPECS   cross sections: row:Y, col:X, line:X0,Y0,X1,Y1 (px); several\n"
 	       "                    separated by ';' or spaces\n"
 	       "  --png-scale MM    height.png step in mm (default automatic: 1, 2 or 5 x 10^k)\n"
@@ -28,7 +30,8 @@ const char *output_options_help()
 	       "  --organised       cloud.ply organised: every pixel, NaN where invalid\n"
 	       "Files: height.png (height_mm = offset_mm + value * scale_mm, 0 invalid, both in tEXt),\n"
 	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, preview.png,\n"
-	       "  profile_<name>.csv/.png, report.png\n";
+	       "  profile_<name>.csv/.png, report.png, phase.tiff (float projector coding position, px,\n"
+	       "  NaN invalid)\n";
 }
 
 static bool parse_num(const std::string &t, double &v)
@@ -64,7 +67,7 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 		std::vector<std::string> items = split(it->second, ",");
 		if (items.empty())
 			return {Error::Usage, "--outputs needs a list (for example ply,png16,preview)"};
-		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = false;
+		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.phase = false;
 		o.ply_opt = PlyOptions();
 		for (const std::string &i : items) {
 			if (i == "ply") {
@@ -85,6 +88,8 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 				o.preview = true;
 			} else if (i == "report") {
 				o.report = true;
+			} else if (i == "phase") {
+				o.phase = true;
 			} else if (i == "all") {
 				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = true;
 			} else if (i == "none") {
@@ -92,7 +97,7 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 			} else {
 				return {Error::Usage, "--outputs: unknown output '" + i +
 							      "' (known: ply, ply-ascii, organised, quality, png16, tiff, "
-							      "mask, preview, report, all, none)"};
+							      "mask, preview, report, phase, all, none)"};
 			}
 		}
 	}
@@ -131,6 +136,26 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 		o.preview_opt.hi_mm = hi;
 	}
 	out = o;
+	return Status::ok();
+}
+
+Status projector_position(const ScanResult &r, cv::Mat &out)
+{
+	const cv::Mat &ph = r.decode.phase;
+	if (ph.empty() || ph.type() != CV_32SC1 || !(r.projector_period_px > 0))
+		return {Error::BadInput, "outputs: phase asked for but the result has no phase plane or projector period"};
+	const bool masked = !r.height_mm.empty() && r.height_mm.size() == ph.size() && r.height_mm.type() == CV_32FC1;
+	const float nanf = std::numeric_limits<float>::quiet_NaN();
+	out.create(ph.size(), CV_32FC1);
+	for (int v = 0; v < ph.rows; v++) {
+		const uint32_t *p = ph.ptr<uint32_t>(v);
+		const float *h = masked ? r.height_mm.ptr<float>(v) : nullptr;
+		float *o = out.ptr<float>(v);
+		for (int u = 0; u < ph.cols; u++)
+			o[u] = p[u] == FRINGE_PHASE_INVALID || (h && !std::isfinite(h[u]))
+				       ? nanf
+				       : static_cast<float>(p[u] / 65536.0 * r.projector_period_px - 0.5);
+	}
 	return Status::ok();
 }
 
@@ -190,6 +215,12 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 	for (const ProfileSpec &p : opt.profiles)
 		if (!(s = write_profile(d, r.height_mm, r.points, p, written)))
 			return s;
+	if (opt.phase) {
+		cv::Mat pos;
+		if (!(s = projector_position(r, pos)) || !(s = write_image(d + "/phase.tiff", pos)))
+			return s;
+		done(d + "/phase.tiff");
+	}
 	if (opt.report) {
 		if (!(s = write_report(d + "/report.png", r, opt.report_opt)))
 			return s;

@@ -8,12 +8,14 @@
 //   profile_<name>.csv    cross sections (profile.hpp), one pair per --profile
 //   profile_<name>.png
 //   report.png            stage-by-stage report (report.hpp; needs a decode with stages)
+//   phase.tiff            32-bit float decoded projector coding position (projector px, the
+//                         column for vertical fringes), NaN where the height is not valid
 //
 // Command-line options (values as given to the CLI, parsed by parse_output_options):
 //   --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff, mask,
-//                     preview, report, all, none (default: ply,png16,tiff,mask,preview).
+//                     preview, report, phase, all, none (default: ply,png16,tiff,mask,preview).
 //                     ply-ascii, organised and quality imply ply; all = every file but
-//                     ply-ascii/organised/quality.
+//                     ply-ascii/organised/quality/phase.
 //   --profile SPECS   row:Y, col:X or line:X0,Y0,X1,Y1 (px), several separated by ';' or
 //                     spaces: --profile "row:480;line:0,0,1279,959"
 //   --png-scale MM    height PNG step in mm (default: automatic, 1/2/5 x 10^k)
@@ -41,6 +43,7 @@ namespace fringe {
 struct OutputOptions {
 	bool ply = true, height_png = true, height_tiff = true, mask = true, preview = true;
 	bool report = false;
+	bool phase = false;       // phase.tiff
 	PlyOptions ply_opt;       // ascii, organised, quality
 	HeightPngOptions png;
 	PreviewOptions preview_opt;
@@ -48,6 +51,11 @@ struct OutputOptions {
 	ColourOptions colour;     // when the result carries no colour plane
 	std::vector<ProfileSpec> profiles;
 };
+
+// The decoded projector coding position (CV_32FC1, projector px; NaN where
+// r.height_mm is not finite, or everywhere valid when r has no height map).
+// Error::BadInput without a phase plane or a projector period.
+Status projector_position(const ScanResult &r, cv::Mat &out);
 
 // What was written, for --json summaries.
 struct OutputSummary {
