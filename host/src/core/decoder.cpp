@@ -1,6 +1,7 @@
 #include "core/decoder.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <thread>
 
@@ -65,30 +66,41 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 	const uint32_t lines = dec_->lines;
 	std::vector<int32_t> res(threads_, 0);
 	std::vector<fringe_decode_stats> stats(threads_, fringe_decode_stats{});
-	auto band = [&](unsigned t) {
-		uint32_t l0 = static_cast<uint32_t>(uint64_t(lines) * t / threads_);
-		uint32_t l1 = static_cast<uint32_t>(uint64_t(lines) * (t + 1) / threads_);
-		fringe_decode_out ot = o;
-		ot.stats = &stats[t];
-		res[t] = fringe_decode_lines(dec_.get(), &img, l0, l1, work_[t].data(), work_size_, &ot);
-	};
-	if (threads_ == 1) {
-		band(0);
-	} else {
+	// Each pass over the bands on every thread; the second (the 2-D order
+	// check) reads the lines around its band, so it starts once all are decoded.
+	auto on_bands = [&](const std::function<void(unsigned, uint32_t, uint32_t)> &fn) {
+		auto band = [&](unsigned t) {
+			fn(t, static_cast<uint32_t>(uint64_t(lines) * t / threads_),
+			   static_cast<uint32_t>(uint64_t(lines) * (t + 1) / threads_));
+		};
 		std::vector<std::thread> pool;
 		for (unsigned t = 1; t < threads_; t++)
 			pool.emplace_back(band, t);
 		band(0);
 		for (auto &th : pool)
 			th.join();
-	}
+	};
+	on_bands([&](unsigned t, uint32_t l0, uint32_t l1) {
+		fringe_decode_out ot = o;
+		ot.stats = &stats[t];
+		res[t] = fringe_decode_lines(dec_.get(), &img, l0, l1, work_[t].data(), work_size_, &ot);
+	});
+	std::vector<int32_t> dropped(threads_, 0);
+	if (check_orders && c.mode == FRINGE_MODE_COLOUR && std::all_of(res.begin(), res.end(), [](int32_t r) { return r >= 0; }))
+		on_bands([&](unsigned t, uint32_t l0, uint32_t l1) {
+			dropped[t] = fringe_decode_check_orders(dec_.get(), l0, l1, &o);
+		});
 	out.valid = 0;
+	out.order_2d_dropped = 0;
 	out.stats = fringe_decode_stats{};
 	for (unsigned t = 0; t < threads_; t++) {
 		if (res[t] < 0)
 			return {res[t] == FRINGE_ERR_FORMAT ? Error::BadInput : Error::Internal,
 				std::string("decode: ") + fringe_strerror(res[t])};
-		out.valid += res[t];
+		if (dropped[t] < 0)
+			return {Error::Internal, std::string("decode: order check: ") + fringe_strerror(dropped[t])};
+		out.valid += res[t] - dropped[t];
+		out.order_2d_dropped += dropped[t];
 		out.stats.fringes += stats[t].fringes;
 		out.stats.proven += stats[t].proven;
 		out.stats.anchored += stats[t].anchored;

@@ -22,6 +22,7 @@ struct DecodeResult {
 	cv::Mat wrapped;  // CV_16UC1 wrapped phase, turn16
 	cv::Mat order;    // CV_16UC1 fringe order
 	long valid = 0;   // number of valid pixels
+	long order_2d_dropped = 0; // pixels the 2-D order check took the validity of
 	fringe_decode_stats stats{}; // evidence behind the orders (colour mode), whole frame
 };
 
@@ -35,6 +36,9 @@ public:
 	// A borrowed view (for example a camera frame).
 	Status decode(const fringe_image &img, DecodeResult &out, bool stages = false) const;
 	const fringe_decoder &state() const { return *dec_; }
+	// The 2-D order check after the decode (fringe_decode_check_orders);
+	// off only to measure what it does.
+	bool check_orders = true;
 	unsigned threads() const { return threads_; }
 
 private:

@@ -83,6 +83,7 @@ const FlagColour FLAG_COLOURS[] = {
 	{FRINGE_PX_VALID, {255, 255, 255}, "valid"},  {FRINGE_PX_SATURATED, {0, 0, 255}, "saturated"},
 	{FRINGE_PX_RANGE, {255, 255, 0}, "range"},    {FRINGE_PX_EDGE, {255, 0, 255}, "edge"},
 	{FRINGE_PX_NO_ORDER, {0, 255, 255}, "no order"}, {FRINGE_PX_DARK, {160, 0, 0}, "dark"},
+	{FRINGE_PX_ORDER_2D, {0, 128, 255}, "order 2-D"},
 };
 
 cv::Mat tile_flags(const cv::Mat &flags)
