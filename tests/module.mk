@@ -180,6 +180,13 @@ bench: $(BENCH_BIN)
 		text=$$(aarch64-linux-gnu-size -t $(A64_LIB_DIR)/libfringe.a | awk 'END {print $$1}'); fi; \
 	$(BENCH_BIN) --text-aarch64 $$text $(BENCH_ARGS)
 
+# Coverage, mean-abs, gross, wrong-order rate and worst pixel per scene and over the random set.
+## bench-accuracy: accuracy on the harder sim head, thesis scenes + N=50 random ones (QUICK=1: 3; SEED, OUT)
+bench-accuracy: $(FRINGE_BIN)
+	$(Q)FRINGE=$(FRINGE_BIN) N=$(or $(N),50) SEED=$(or $(SEED),1) QUICK=$(or $(QUICK),0) \
+		OUT=$(or $(OUT),out/bench-accuracy) bash tests/bench/accuracy.sh
+.PHONY: bench-accuracy
+
 # --- the emulated scanner head (tests/emulated-head) -------------------------
 # The real device backends against kernel-emulated devices (vimc, gpio-sim,
 # a DLPC350 HID gadget on dummy_hcd, vkms) in a qemu guest that runs on this
