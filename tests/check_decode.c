@@ -50,7 +50,7 @@ static void check_ranges(const struct fringe_decoder *dec, const struct frame_ou
 		uint8_t fl = fo->o.flags[i];
 
 		ck_assert_uint_le(fo->o.norm_q15[i], 32768);
-		ck_assert_uint_le(fl, 0x3F);
+		ck_assert(!(fl & FRINGE_PX_ORDER_2D)); /* set by the 2-D check only */
 		if (fl & FRINGE_PX_VALID) {
 			ck_assert_uint_eq(fl, FRINGE_PX_VALID);
 			ck_assert_uint_lt(fo->o.phase_q16[i], (count + 1) << 16);
@@ -120,7 +120,7 @@ START_TEST(test_ideal_and_noise)
 		snprintf(name, sizeof(name), "noise %.0f DN", noise[i]);
 		run(&sp, NULL, &r, name);
 		ck_assert_uint_eq(r.s.wrong, 0);
-		ck_assert_double_ge(r.cover, 0.99); /* measured 0.997 (line ends decode) */
+		ck_assert_double_ge(r.cover, 0.98); /* measured 0.987: the partial fringes at the line ends are LINE_END */
 		ck_assert_double_le(r.s.rms_rad, max_rms[i]);
 		ck_assert_double_le(r.s.max_rad, i < 3 ? 0.08 : 0.2);
 	}
@@ -147,7 +147,7 @@ START_TEST(test_contrast_ambient)
 	sp.cam.noise = 1;
 	run(&sp, NULL, &r, "ambient 110");
 	ck_assert_uint_eq(r.s.wrong, 0);
-	ck_assert_double_ge(r.cover, 0.99); /* measured 0.997 */
+	ck_assert_double_ge(r.cover, 0.98); /* measured 0.987 (line ends not valid) */
 	ck_assert_double_le(r.s.rms_rad, 0.012);
 
 	/* too little modulation: everything dark, nothing claimed */
@@ -824,6 +824,30 @@ START_TEST(test_grey_mode)
 	printf("  grey mode      %u valid, rms %.4f max %.3f rad\n", nv, sqrt(s2 / nv), mx);
 	ck_assert_double_le(sqrt(s2 / nv), 0.008);
 	ck_assert_double_le(mx, 0.05);
+	/* line ends: the partial fringes before the first and after the last
+	 * trough or peak are flagged, never valid; keep_line_ends makes them valid */
+	{
+		uint32_t ends = 0, kept = 0;
+
+		for (y = 0; y < h; y++)
+			for (x = 0; x < w; x++) {
+				size_t o = (size_t)y * w + x;
+				double t = (x + 0.5 + 0.3 * y) / P;
+
+				if (t < 0.5 - 0.05 || t > floor(2 * (w - 0.5 + 0.3 * y) / P) / 2 + 0.05)
+					ck_assert(!(fo.o.flags[o] & FRINGE_PX_VALID)); /* before the first, after the last extremum */
+				ends += (fo.o.flags[o] & FRINGE_PX_LINE_END) != 0;
+			}
+		ck_assert_uint_ge(ends, 2 * h * 5);
+		cfg.keep_line_ends = 1;
+		ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+		ck_assert_int_gt(fringe_decode_lines(&dec, &v, 0, h, work, ws, &fo.o), (int32_t)nv);
+		for (x = 0; x < (size_t)w * h; x++) {
+			ck_assert(!(fo.o.flags[x] & FRINGE_PX_LINE_END));
+			kept += (fo.o.flags[x] & FRINGE_PX_VALID) != 0;
+		}
+		printf("  grey line ends %u px flagged, %u more valid with keep_line_ends\n", ends, kept - nv);
+	}
 	free(work);
 	free(img);
 	frame_out_free(&fo);
@@ -850,6 +874,31 @@ START_TEST(test_estimate_period)
 	printf("  period         estimated %.4f px (true 20)\n", p / 65536.0);
 	ck_assert_double_le(fabs(p / 65536.0 - 20.0), 0.1);
 	ck_assert_int_eq(fringe_estimate_period(&img, FRINGE_VERTICAL, work, ws - 1, &p), FRINGE_ERR_NOMEM);
+	{
+		struct fringe_period_info in;
+		struct synth_rng rng;
+		uint32_t x, y;
+
+		ck_assert_int_eq(fringe_estimate_period_info(&img, FRINGE_VERTICAL, work, ws, &p, &in), 0);
+		ck_assert_uint_eq(in.lines_seen, f.height);
+		ck_assert_uint_ge(in.lines, f.height * 9 / 10);
+		ck_assert_uint_ge(in.troughs, (uint64_t)in.lines * (f.width / 20 - 2));
+		/* one fringe across the line (period about the line's length) under
+		 * noise: no estimate, and the counts say why */
+		synth_rng_seed(&rng, 11);
+		for (y = 0; y < f.height; y++)
+			for (x = 0; x < f.width; x++) {
+				double dn = 128 - 100 * cos(2 * M_PI * (x + 0.5) / f.width) + 8 * synth_rng_normal(&rng);
+				uint8_t *px = f.data + (size_t)y * f.stride + 3 * x;
+
+				px[0] = px[1] = px[2] = (uint8_t)(dn < 0 ? 0 : dn > 255 ? 255 : dn);
+			}
+		p = 0;
+		ck_assert_int_eq(fringe_estimate_period_info(&img, FRINGE_VERTICAL, work, ws, &p, &in), FRINGE_ERR_NOFRINGE);
+		ck_assert_uint_eq(p, 0);
+		ck_assert_uint_lt((uint64_t)in.lines * 4, f.height);
+		printf("  period         one fringe per line: refused (%u of %u lines counted)\n", in.lines, in.lines_seen);
+	}
 	free(work);
 	memset(flat, 100, sizeof(flat));
 	img = (struct fringe_image){flat, 300, 2, 900, FRINGE_FMT_RGB888};

@@ -48,20 +48,23 @@ struct bound {
 static const struct bound bounds[] = {
 	/* name          plane  cov    mean-abs  max    wrong   false     measured (plain pattern, seed 1):
 	                                                                  coverage, mean-abs, max px, wrong */
-	{ "plane_0",     1,     0.90,  0.45,     1.2,   0,      0 },     /* 94.3 %, 0.362, 0.700, 0 */
-	{ "plane_20",    1,     0.90,  0.55,     1.3,   0,      0 },     /* 94.7 %, 0.432, 0.795, 0 */
-	{ "plane_40",    1,     0.92,  0.40,     1.6,   0,      0 },     /* 96.2 %, 0.307, 1.158, 0 */
+	/* coverage: the partial fringes at each line's ends (the crop's sides, a shadow reaching
+	   them) are LINE_END, not valid: 1 to 3 points less than when they were extrapolated, 12
+	   on step_shadow, whose lit part ends in the shadow */
+	{ "plane_0",     1,     0.89,  0.45,     1.2,   0,      0 },     /* 91.7 %, 0.362, 0.700, 0 */
+	{ "plane_20",    1,     0.89,  0.55,     1.3,   0,      0 },     /* 91.6 %, 0.432, 0.795, 0 */
+	{ "plane_40",    1,     0.90,  0.40,     1.6,   0,      0 },     /* 93.0 %, 0.307, 1.158, 0 */
 	/* cuboid: the fringe straddling the beam's fold (brightness changes inside one fringe) */
-	{ "cuboid",      0,     0.36,  0.45,     2.6,   0.002,  0.002 }, /* 40.8 %, 0.338, 2.193, 0 */
-	{ "beam",        0,     0.92,  0.58,     2.1,   0.002,  0.002 }, /* 96.4 %, 0.460, 1.641, 0 */
-	{ "fan_blade",   0,     0.86,  0.30,     0.9,   0.002,  0.002 }, /* 90.4 %, 0.225, 0.571, 0 */
-	{ "step",        0,     0.77,  0.45,     0.9,   0.002,  0.002 }, /* 81.0 %, 0.331, 0.657, 0 */
+	{ "cuboid",      0,     0.36,  0.45,     2.6,   0.002,  0.002 }, /* 38.7 %, 0.338, 2.193, 0 */
+	{ "beam",        0,     0.90,  0.58,     2.1,   0.002,  0.002 }, /* 93.0 %, 0.460, 1.641, 0 */
+	{ "fan_blade",   0,     0.86,  0.30,     0.9,   0.002,  0.002 }, /* 89.3 %, 0.225, 0.571, 0 */
+	{ "step",        0,     0.74,  0.45,     0.9,   0.002,  0.002 }, /* 76.4 %, 0.331, 0.657, 0 */
 	/* step_shadow: the half fringe beside the shadow is kept into the blurred shadow edge,
 	   where the truth (pixel centres) says unlit: 224 of 6863 pixels, column error < 1.3 px */
-	{ "step_shadow", 0,     0.95,  0.50,     1.6,   0.001,  0.04 },  /* 99.5 %, 0.392, 1.253, 0, 3.2 % */
-	{ "sphere",      0,     0.61,  0.35,     0.9,   0.002,  0.002 }, /* 64.4 %, 0.279, 0.692, 0 */
+	{ "step_shadow", 0,     0.85,  0.50,     1.6,   0.001,  0.04 },  /* 87.8 %, 0.392, 1.253, 0, 3.2 % */
+	{ "sphere",      0,     0.60,  0.35,     0.9,   0.002,  0.002 }, /* 62.2 %, 0.279, 0.692, 0 */
 	{ "coloured",    0,     0.45,  0.48,     2.1,   0.012,  0.002 }, /* 48.1 %, 0.374, 1.622, 63 of 11833 */
-	{ "gauge_block", 0,     0.73,  0.48,     0.9,   0.002,  0.002 }, /* 76.6 %, 0.369, 0.698, 0 */
+	{ "gauge_block", 0,     0.73,  0.48,     0.9,   0.002,  0.002 }, /* 75.0 %, 0.369, 0.698, 0 */
 };
 
 #define N_BOUNDS ((int)(sizeof bounds / sizeof bounds[0]))

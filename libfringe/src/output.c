@@ -16,8 +16,9 @@ static int32_t corrected(const int16_t *corr, uint32_t w)
 }
 
 /* Writes line's pixels into the output planes and returns its valid count.
- * Outside [jf, je) (before the first or after the last extremum) a pixel is
- * EDGE. Inside, it belongs to the first fringe whose end is beyond it, if it
+ * Outside [jf, je) (not demodulated) a pixel is EDGE; inside but before the
+ * first or after the last extremum (a partial fringe, its phase extrapolated
+ * from one extremum and the period) it is LINE_END unless cfg.keep_line_ends. Inside, it belongs to the first fringe whose end is beyond it, if it
  * lies in [j0, j1); it has that fringe's order when the fringe is proven
  * (only its valid half when the fringe is cut) and its own colour, where
  * classified away from the troughs, agrees with the fringe's. */
@@ -39,6 +40,17 @@ int32_t fringe__write(const struct fringe_decoder *dec, const struct fringe__lin
 	bool grey = c->mode == FRINGE_MODE_GREY;
 	size_t o, istep;
 	int32_t valid = 0;
+	/* the interior: pixels j with ext_pos[0] <= 256 j < ext_pos[ne - 1] */
+	uint32_t jlo = 0, jhi = len;
+
+	if (!c->keep_line_ends && line->ne >= 2) {
+		int32_t p0 = line->ext_pos_q8[0], p1 = line->ext_pos_q8[line->ne - 1];
+
+		jlo = p0 > 0 ? (uint32_t)((p0 + 255) >> 8) : 0u;
+		jhi = p1 > 0 ? (uint32_t)((p1 + 255) >> 8) : 0u;
+	} else if (!c->keep_line_ends) {
+		jlo = len; /* one extremum or none: nothing is between two */
+	}
 
 	if (c->orientation == FRINGE_VERTICAL) {
 		o = (size_t)line->index * c->width;
@@ -60,6 +72,8 @@ int32_t fringe__write(const struct fringe_decoder *dec, const struct fringe__lin
 			n = norm[j];
 			if (q < mod_min)
 				fl |= FRINGE_PX_DARK;
+			if (j < jlo || j >= jhi)
+				fl |= FRINGE_PX_LINE_END;
 			if (!grey) {
 				if (nf && (j == jf || (j >= f_end && fi + 1 < nf))) {
 					const struct fringe__fringe *f;

@@ -80,9 +80,13 @@ static int32_t select_kth(int32_t *a, uint32_t n, uint32_t k)
 	return a[k];
 }
 
-/* Median trough spacing of one line (px * 256), or -1 with fewer than 4 fringes. */
+/* Median trough spacing of one line (px * 256), or -1 with fewer than 4
+ * fringes or spacings that are not regular (the middle half of them within
+ * 3/4 .. 4/3 of the median: noise and texture give irregular ones). *troughs
+ * gets the line's trough count when it counts. */
 static int32_t line_period(const struct fringe_image *img, uint32_t orientation, uint32_t line, uint32_t len,
-			   const uint16_t *kernel, uint32_t taps, uint8_t *ws, const struct period_layout *l)
+			   const uint16_t *kernel, uint32_t taps, uint8_t *ws, const struct period_layout *l,
+			   uint32_t *troughs)
 {
 	uint32_t bpp = fringe__bpp(img->format), r = taps / 2u, j, step, ne, nm = 0, m, mx;
 	uint8_t *v_pad = ws + l->v_pad, *v = v_pad + r, *is_max = ws + l->max;
@@ -118,15 +122,30 @@ static int32_t line_period(const struct fringe_image *img, uint32_t orientation,
 	}
 	if (nm < 4)
 		return -1;
-	return select_kth(sp, nm, (nm - 1) / 2);
+	{
+		int32_t med = select_kth(sp, nm, (nm - 1) / 2);
+		int32_t q1 = select_kth(sp, nm, nm / 4), q3 = select_kth(sp, nm, (3 * nm) / 4);
+
+		if ((int64_t)4 * q1 < (int64_t)3 * med || (int64_t)3 * q3 > (int64_t)4 * med)
+			return -1;
+		*troughs = nm + 1;
+		return med;
+	}
 }
 
 FRINGE_API int fringe_estimate_period(const struct fringe_image *img, uint32_t orientation, void *work,
 				      size_t work_size, uint32_t *period_q16)
 {
+	return fringe_estimate_period_info(img, orientation, work, work_size, period_q16, NULL);
+}
+
+FRINGE_API int fringe_estimate_period_info(const struct fringe_image *img, uint32_t orientation, void *work,
+					   size_t work_size, uint32_t *period_q16, struct fringe_period_info *info)
+{
 	struct period_layout l;
 	uint16_t kernel[FRINGE_MAX_TAPS];
-	uint32_t len, lines, taps, line, total = 0, rank, acc, b, bin = 0, sub, bpp;
+	uint32_t len, lines, taps, line, total = 0, rank, acc, b, bin = 0, sub, bpp, tr = 0;
+	uint64_t troughs = 0;
 	uint32_t *hist;
 	int32_t e;
 
@@ -149,13 +168,20 @@ FRINGE_API int fringe_estimate_period(const struct fringe_image *img, uint32_t o
 	/* pass 1: histogram of whole pixels */
 	memset(hist, 0, 4u * (len + 1u));
 	for (line = 0; line < lines; line++) {
-		e = line_period(img, orientation, line, len, kernel, taps, (uint8_t *)work, &l);
+		e = line_period(img, orientation, line, len, kernel, taps, (uint8_t *)work, &l, &tr);
 		if (e < 0)
 			continue;
 		hist[FRINGE__MIN((uint32_t)e >> 8, len)]++;
 		total++;
+		troughs += tr;
 	}
-	if (total == 0)
+	if (info) {
+		info->lines = total;
+		info->lines_seen = lines;
+		info->troughs = troughs;
+	}
+	/* a guess from a few lines is no estimate: a quarter of them must show it */
+	if (total == 0 || (uint64_t)total * 4 < lines)
 		return FRINGE_ERR_NOFRINGE;
 	rank = (total - 1) / 2;
 	for (acc = 0, b = 0; b <= len; b++) {
@@ -169,7 +195,7 @@ FRINGE_API int fringe_estimate_period(const struct fringe_image *img, uint32_t o
 	/* pass 2: the 1/256 px histogram inside that bin */
 	memset(hist, 0, 4u * 256u);
 	for (line = 0; line < lines; line++) {
-		e = line_period(img, orientation, line, len, kernel, taps, (uint8_t *)work, &l);
+		e = line_period(img, orientation, line, len, kernel, taps, (uint8_t *)work, &l, &tr);
 		if (e < 0 || FRINGE__MIN((uint32_t)e >> 8, len) != bin)
 			continue;
 		hist[(uint32_t)e & 255u]++;

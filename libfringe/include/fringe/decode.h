@@ -75,6 +75,9 @@ struct fringe_decode_config {
 	uint8_t saturation_max; /* a raw channel at or above this is saturated; default 254 */
 	uint8_t edge_guard;     /* fringes dropped on each side of an order jump (0 = default 1;
 				   set FRINGE_EDGE_GUARD_OFF for none) */
+	uint8_t keep_line_ends; /* 1: pixels beyond the first or last extremum of a line (a partial
+				   fringe whose phase is extrapolated from one extremum) stay valid, as
+				   in the thesis; 0 (default): flagged FRINGE_PX_LINE_END, not valid */
 	struct fringe_classify_config classify; /* hue centres; k defaults to the pattern's k */
 	const int16_t *phase_corr_turn16; /* optional: FRINGE_PHASE_CORR_SIZE entries, correction added
 					     to the wrapped phase, indexed by wrapped phase >> 8 and
@@ -91,7 +94,9 @@ enum fringe_px_flag {
 	FRINGE_PX_NO_ORDER = 1 << 3,  /* fringe order could not be decoded consistently */
 	FRINGE_PX_EDGE = 1 << 4,      /* dropped beside an order jump (depth edge) or a partial fringe */
 	FRINGE_PX_RANGE = 1 << 5,     /* height off the model's table or outside the measurement volume (height.h) */
-	FRINGE_PX_ORDER_2D = 1 << 6   /* order disagrees with the lines around it (fringe_decode_check_orders) */
+	FRINGE_PX_ORDER_2D = 1 << 6,  /* order disagrees with the lines around it (fringe_decode_check_orders) */
+	FRINGE_PX_LINE_END = 1 << 7   /* beyond the first or last extremum of its line: extrapolated (see
+					 cfg.keep_line_ends) */
 };
 
 /* Absolute phase: fringes in 16.16, fringe order K in the high 16 bits and
@@ -198,15 +203,28 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 					      const struct fringe_decode_out *out);
 
 /* Estimates the fringe period along the coding direction (camera px, 16.16)
- * from the spacing of the extrema of V over every line of img, as the median
- * over lines. For the reference plane at calibration. Returns 0, or
- * FRINGE_ERR_NOFRINGE when no line shows at least 4 fringes, FRINGE_ERR_INVAL
- * for a side above FRINGE_MAX_SIDE. work as for decoding: at least
+ * from the spacing of the troughs of V over every line of img, as the median
+ * over lines. For the reference plane at calibration. A line counts when it
+ * shows at least 4 fringes of regular spacing (the middle half of its
+ * spacings within 3/4 .. 4/3 of their median). Returns 0, or
+ * FRINGE_ERR_NOFRINGE when fewer than a quarter of the lines count (a guess
+ * from a few lines of noise or texture is no estimate), FRINGE_ERR_INVAL for
+ * a side above FRINGE_MAX_SIDE. work as for decoding: at least
  * fringe_estimate_period_workspace_size(line length) (0 for a line length of
  * 0 or above FRINGE_MAX_SIDE). */
 FRINGE_API size_t fringe_estimate_period_workspace_size(uint32_t line_len);
 FRINGE_API int fringe_estimate_period(const struct fringe_image *img, uint32_t orientation,
 				      void *work, size_t work_size, uint32_t *period_q16);
+
+/* What an estimate rests on: lines that counted, of lines_seen, and the
+ * troughs on them. */
+struct fringe_period_info {
+	uint32_t lines, lines_seen;
+	uint64_t troughs;
+};
+/* The same, filling *info (if not NULL) on success and on FRINGE_ERR_NOFRINGE. */
+FRINGE_API int fringe_estimate_period_info(const struct fringe_image *img, uint32_t orientation, void *work,
+					   size_t work_size, uint32_t *period_q16, struct fringe_period_info *info);
 
 #ifdef __cplusplus
 }
