@@ -6,7 +6,7 @@ namespace fringe::calib {
 
 namespace {
 
-std::string pct(double x)
+std::string fixed3(double x)
 {
 	char b[32];
 	std::snprintf(b, sizeof b, "%.3f", x);
@@ -72,7 +72,9 @@ Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t 
 		return s.context("reference plane");
 	if (!(s = measure_decode_setup(frame, cal, rep.setup, opt.limits)))
 		return s.context("reference plane");
-	log("reference plane: camera period " + std::to_string(rep.setup.period_px) + " px");
+	log("reference plane: camera period " + fixed3(rep.setup.period_px) + " px (from " +
+	    std::to_string(rep.setup.period_from.lines) + " of " + std::to_string(rep.setup.period_from.lines_seen) +
+	    " lines, " + std::to_string(rep.setup.period_from.troughs) + " troughs)");
 	// 2. Compensation on the same plane.
 	if (opt.compensate) {
 		s = compensate(reference.capture, cal, opt.comp, rep.comp, opt.on_iteration);
@@ -111,16 +113,16 @@ Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t 
 			    !(s = set_reference(cal, phase, opt.compact_max_percent)))
 				return s.context("reference plane");
 			rep.reference_error = phase_error(phase, pf, cal.reference.model);
-			log("reference plane: phase error " + pct(rep.error_before_corr) + " % of 2 pi is above " +
-			    pct(kAutoCorrPercent) + " % (uncompensated projector gamma?): fitted the camera-side "
-			    "correction table from the recorded frame, now " + pct(rep.reference_error.mape_percent) +
+			log("reference plane: phase error " + fixed3(rep.error_before_corr) + " % of 2 pi is above " +
+			    fixed3(kAutoCorrPercent) + " % (uncompensated projector gamma?): fitted the camera-side "
+			    "correction table from the recorded frame, now " + fixed3(rep.reference_error.mape_percent) +
 			    " %");
 		}
 	}
 	cal.phase_error_percent = rep.reference_error.mape_percent;
 	if (rep.reference_error.mape_percent > kAdvicePercent) {
-		rep.advice = "the reference plane's phase error is " + pct(rep.reference_error.mape_percent) +
-			     " % of 2 pi (above " + pct(kAdvicePercent) +
+		rep.advice = "the reference plane's phase error is " + fixed3(rep.reference_error.mape_percent) +
+			     " % of 2 pi (above " + fixed3(kAdvicePercent) +
 			     " %): heights will carry gamma ripple and fringe-order errors; compensate the projector on the "
 			     "head (fringe compensate --board ... --out comp) and calibrate with --profile comp/profile.yaml";
 		if (opt.strict)

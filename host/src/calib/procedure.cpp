@@ -163,9 +163,13 @@ Status measure_decode_setup(const cv::Mat &frame, Calibration &cal, DecodeSetupR
 	uint32_t len = cal.pattern.orientation == FRINGE_HORIZONTAL ? img.height : img.width;
 	std::vector<uint64_t> work((fringe_estimate_period_workspace_size(len) + 7) / 8);
 	uint32_t per = 0;
-	int r = fringe_estimate_period(&img, cal.pattern.orientation, work.data(), work.size() * 8, &per);
+	int r = fringe_estimate_period_info(&img, cal.pattern.orientation, work.data(), work.size() * 8, &per,
+					    &rep.period_from);
 	if (r == FRINGE_ERR_NOFRINGE)
-		return {Error::NoFringes, "no fringes in the reference-plane capture (fewer than 4 per line)"};
+		return {Error::NoFringes, "no fringes in the reference-plane capture: " +
+						  std::to_string(rep.period_from.lines) + " of " +
+						  std::to_string(rep.period_from.lines_seen) +
+						  " lines show 4 or more regular fringes, a quarter must"};
 	if (r < 0)
 		return {Error::Internal, std::string("period estimate: ") + fringe_strerror(r)};
 	cal.period_q16 = per;

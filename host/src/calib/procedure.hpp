@@ -55,6 +55,7 @@ void init_calibration(Calibration &cal, const fringe_pattern &pat, uint32_t cam_
 // is known, two rounds). Updates cal.period_q16, cal.hue_centre_turn16.
 struct DecodeSetupReport {
 	double period_px = 0;
+	fringe_period_info period_from{}; // what the period estimate rests on
 	double hue_shift_deg[FRINGE_MAX_K] = {}; // measured centre minus the colour's nominal hue
 	long hue_pixels[FRINGE_MAX_K] = {};
 };
