@@ -123,8 +123,10 @@ static void fill_fringe(struct fringe__line *line, uint32_t j0, uint32_t j1, uin
 }
 
 /* Writes the line's pixels into the output planes and returns its valid
- * count. Outside [jf, je) (before the first or after the last extremum) a
- * pixel is EDGE. Inside, it belongs to the first fringe whose end is beyond
+ * count. Outside [jf, je) (not demodulated) a pixel is EDGE; inside but
+ * before the first or after the last extremum (a partial fringe, its phase
+ * extrapolated from one extremum and the period) it is LINE_END unless
+ * cfg.keep_line_ends. Inside, it belongs to the first fringe whose end is beyond
  * it, if it lies in [j0, j1); it has that fringe's order when the fringe is
  * proven (only its valid half when the fringe is cut) and its own colour,
  * where classified away from the troughs, agrees with the fringe's. The
@@ -190,6 +192,21 @@ int32_t fringe__write(const struct fringe_decoder *dec, struct fringe__line *lin
 				    f->edge ? (uint8_t)FRINGE_PX_EDGE : 0u);
 			j = end;
 		}
+	}
+	if (!c->keep_line_ends && je > jf) {
+		/* the interior: pixels j with ext_pos[0] <= 256 j < ext_pos[ne - 1];
+		 * one extremum or none: nothing is between two */
+		uint32_t jlo = je, jhi = je;
+
+		if (line->ne >= 2) {
+			int32_t p0 = line->ext_pos_q8[0], p1 = line->ext_pos_q8[line->ne - 1];
+
+			jlo = p0 > 0 ? (uint32_t)((p0 + 255) >> 8) : 0u;
+			jhi = p1 > 0 ? (uint32_t)((p1 + 255) >> 8) : 0u;
+		}
+		for (j = jf; j < je; j++)
+			if (j < jlo || j >= jhi)
+				line->px_fx[j] |= FRINGE_PX_LINE_END;
 	}
 	write_edge(&r, line->pflag, 0, FRINGE__MIN(jf, je));
 	write_edge(&r, line->pflag, FRINGE__MAX(jf, je), line->len);

@@ -55,6 +55,7 @@ void init_calibration(Calibration &cal, const fringe_pattern &pat, uint32_t cam_
 // is known, two rounds). Updates cal.period_q16, cal.hue_centre_turn16.
 struct DecodeSetupReport {
 	double period_px = 0;
+	fringe_period_info period_from{}; // what the period estimate rests on
 	double hue_shift_deg[FRINGE_MAX_K] = {}; // measured centre minus the colour's nominal hue
 	long hue_pixels[FRINGE_MAX_K] = {};
 };
@@ -96,7 +97,8 @@ struct FitReport {
 
 // Fits the models from the targets' phase maps and stores `want` (None =
 // per-pixel when there are >= 2 plane targets, else geometric) in cal
-// (a, b and the parameters), then builds the height map.
+// (a, b and the parameters) and the default measurement volume of the
+// targets' heights (default_volume), then builds the height map.
 Status fit_models(Calibration &cal, const std::vector<HeightTarget> &targets, ModelType want, FitReport &rep);
 
 } // namespace fringe::calib
