@@ -2,7 +2,7 @@
  * The decoder: configuration, workspace and the per-line pipeline
  * (fringe/decode.h). Each line is a struct fringe__line carved once per call
  * from the workspace and passed through the stages (internal.h):
- *   gather + HSV + classify (gather.c) -> low-pass V (filter.c) -> extrema
+ *   [surface colour (colour.c), when on] -> gather + HSV + classify (gather.c) -> low-pass V (filter.c) -> extrema
  *   (extrema.c) -> demod: N, phase (demod.c) -> fringes and colour votes
  *   (fringes.c) -> order chain (order.c) -> per-pixel outputs (output.c).
  */
@@ -48,7 +48,7 @@ FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct frin
 	dec->taps = fringe__gauss_kernel(sigma_px, dec->kernel_q15);
 
 	if (c->mode == FRINGE_MODE_GREY)
-		return 0;
+		return c->colour.on ? FRINGE_ERR_INVAL : 0;
 	pat = c->pattern;
 	if (!pat)
 		return FRINGE_ERR_INVAL;
@@ -86,7 +86,7 @@ FRINGE_API int fringe_decoder_init(struct fringe_decoder *dec, const struct frin
 			return FRINGE_ERR_RANGE;
 		dec->window_pos[w] = (uint16_t)i;
 	}
-	return 0;
+	return fringe__colour_init(&dec->colour, &c->colour, pat, c->period_q16, dec->line_len);
 }
 
 /* The next block of bytes of the workspace ws (NULL: only counted) at *o,
@@ -101,11 +101,14 @@ static void *take(uint8_t *ws, size_t *o, size_t bytes)
 
 /* Carves the arrays of a line of len pixels from ws (NULL: only counts);
  * returns the bytes they take. */
-static size_t line_carve(uint32_t len, uint32_t taps, uint8_t *ws, struct fringe__line *line)
+static size_t line_carve(uint32_t len, uint32_t taps, bool colour, uint8_t *ws, struct fringe__line *line)
 {
 	size_t o = 0;
 
 	line->len = len;
+	line->lifted_rgb = colour ? take(ws, &o, 3u * len) : NULL;
+	/* the stage's scratch, then the reflectance of the line (3 len) */
+	line->colour_ws = colour ? take(ws, &o, fringe__colour_workspace(len) + 3u * len) : NULL;
 	line->fr_max = len / 2u + 4u; /* one per minimum, the end partials and fragments */
 	line->v_pad = take(ws, &o, len + taps);
 	line->code = take(ws, &o, len);
@@ -130,12 +133,14 @@ FRINGE_API size_t fringe_decode_workspace_size(const struct fringe_decoder *dec)
 
 	if (!dec || dec->line_len == 0)
 		return 0;
-	return line_carve(dec->line_len, dec->taps, NULL, &line);
+	return line_carve(dec->line_len, dec->taps, dec->colour.on, NULL, &line);
 }
 
 /* One line through the stages. */
 static int32_t decode_line(const struct fringe_decoder *dec, struct fringe__line *line)
 {
+	if (dec->colour.on)
+		fringe__colour(dec, line);
 	fringe__gather(dec, line);
 	fringe__lowpass(dec, line);
 	fringe__find_extrema(dec, line);
@@ -168,9 +173,9 @@ FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const s
 		return FRINGE_ERR_INVAL;
 	if (!work || ((uintptr_t)work & 7u))
 		return FRINGE_ERR_INVAL;
-	if (work_size < line_carve(dec->line_len, dec->taps, NULL, &line))
+	if (work_size < line_carve(dec->line_len, dec->taps, dec->colour.on, NULL, &line))
 		return FRINGE_ERR_NOMEM;
-	line_carve(dec->line_len, dec->taps, (uint8_t *)work, &line);
+	line_carve(dec->line_len, dec->taps, dec->colour.on, (uint8_t *)work, &line);
 	line.img = img;
 	line.out = out;
 	line.cls = NULL;

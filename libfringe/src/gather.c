@@ -42,7 +42,12 @@ void fringe__gather(const struct fringe_decoder *dec, struct fringe__line *line)
 	const uint8_t *p;
 	uint8_t *v_pad = line->v_pad, *v = v_pad + r, *code = line->code, *pflag = line->pflag;
 
-	if (c->orientation == FRINGE_VERTICAL) {
+	if (line->lifted_rgb) { /* the colour stage's line, RGB */
+		p = line->lifted_rgb;
+		step = 3u;
+		ri = 0;
+		bi = 2;
+	} else if (c->orientation == FRINGE_VERTICAL) {
 		p = img->data + (size_t)line->index * img->stride;
 		step = bpp;
 	} else {

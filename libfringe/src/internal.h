@@ -200,6 +200,21 @@ uint32_t fringe__extrema(const uint16_t *vf_q8, uint32_t len, uint32_t prom_q8, 
 /* The method FRINGE_DEMOD_DEFAULT stands for (measured, see demod.c). */
 uint32_t fringe__demod_default(void);
 
+/* --- colour stage (colour.c) ------------------------------------------ */
+
+/* Resolves cfg (NULL or off: st->on = 0) for pat seen at period_q16 on
+ * lines of len px. Returns 0 or FRINGE_ERR_INVAL. */
+int fringe__colour_init(struct fringe_colour_stage *st, const struct fringe_colour_config *cfg,
+			const struct fringe_pattern *pat, uint32_t period_q16, uint32_t len);
+/* Bytes of scratch of fringe__colour_line for lines of len px. */
+size_t fringe__colour_workspace(uint32_t len);
+/* One line of len px at src (step bytes apart, channel R at src[ri], B at
+ * src[bi]): lifted_rgb (RGB, 3 len) and, when not NULL, the reflectance
+ * refl_rgb (RGB, 3 len). A lifted channel stays below sat (the saturation
+ * threshold); a raw value at sat or above is kept as it is. */
+void fringe__colour_line(const struct fringe_colour_stage *st, const uint8_t *src, uint32_t step, uint32_t ri,
+			 uint32_t bi, uint32_t len, uint32_t sat, uint8_t *ws, uint8_t *lifted_rgb, uint8_t *refl_rgb);
+
 /* --- order decode (order.c) ------------------------------------------- */
 
 /* One fringe of a line (trough to trough) as the order decoder sees it. */
@@ -240,6 +255,8 @@ struct fringe__line {
 	uint32_t len;   /* pixels per line (dec->line_len) */
 	uint32_t index; /* this line's number in the frame */
 	/* planes */
+	uint8_t *lifted_rgb;      /* colour stage on: the line with weakly reflected channels lifted, RGB */
+	uint8_t *colour_ws;       /* colour stage on: its scratch, fringe__colour_workspace(len) bytes */
 	uint8_t *v_pad;           /* V (max of R, G, B), DN, with taps / 2 samples of padding on each side */
 	uint8_t *code;            /* hue code, FRINGE_CODE_UNKNOWN where unclassified */
 	uint8_t *pflag;           /* 1 where a raw channel is at saturation_max */
@@ -262,8 +279,12 @@ struct fringe__line {
 };
 
 /* The stages of one line, in order (the files that hold them). */
-/* gather.c: reads line->index of img into v_pad, code and pflag (code from
- * the hue where S and V pass the classifier; unknown in grey mode). */
+/* colour.c (only when dec->colour.on): lifted_rgb from line->index of img,
+ * and out->surface_rgb. */
+void fringe__colour(const struct fringe_decoder *dec, struct fringe__line *line);
+/* gather.c: reads line->index of img (lifted_rgb when the colour stage is
+ * on) into v_pad, code and pflag (code from the hue where S and V pass the
+ * classifier; unknown in grey mode). */
 void fringe__gather(const struct fringe_decoder *dec, struct fringe__line *line);
 /* filter.c: vf_q8 from v_pad (the decoder's kernel). */
 void fringe__lowpass(const struct fringe_decoder *dec, struct fringe__line *line);

@@ -25,6 +25,7 @@
 #define FRINGE_DECODE_H
 
 #include <stdbool.h>
+#include "fringe/colour.h"
 #include "fringe/common.h"
 #include "fringe/hsv.h"
 #include "fringe/pattern.h"
@@ -79,6 +80,7 @@ struct fringe_decode_config {
 	const int16_t *phase_corr_turn16; /* optional: FRINGE_PHASE_CORR_SIZE entries, correction added
 					     to the wrapped phase, indexed by wrapped phase >> 8 and
 					     linearly interpolated; borrowed */
+	struct fringe_colour_config colour; /* surface colour stage (fringe/colour.h); off by default */
 };
 
 #define FRINGE_EDGE_GUARD_OFF 0xFF
@@ -126,6 +128,9 @@ struct fringe_decode_out {
 	uint16_t *wrapped_turn16;  /* wrapped phase phi */
 	uint16_t *order;           /* fringe order K, FRINGE_ORDER_UNKNOWN where undecoded */
 	struct fringe_decode_stats *stats; /* optional, added to (see above); not touched in grey mode */
+	uint8_t *surface_rgb;      /* 3 bytes (R, G, B) per pixel: the surface colour estimate of the
+				      colour stage (fringe/colour.h), DN under white light of the
+				      pattern's peak; written only when the stage is on */
 };
 
 /* Filter taps at most (the kernel covers +- 3 sigma). */
@@ -145,6 +150,7 @@ struct fringe_decoder {
 	uint16_t window_pos[FRINGE_MAX_WINDOWS]; /* window code (base-k number) -> fringe index, or 0xFFFF */
 	uint8_t hue_code[FRINGE_HUE_BINS];     /* hue >> 6 -> the code of every hue in the bin, or 0xFE
 						  where a class boundary crosses it (classified exactly) */
+	struct fringe_colour_stage colour;     /* the colour stage, resolved */
 };
 
 /* Validates cfg and prepares dec; dec->cfg then holds cfg with every

@@ -5,6 +5,7 @@
 #include "fringe/common.h"
 #include "fringe/pattern.h"
 #include "fringe/hsv.h"
+#include "fringe/colour.h"
 #include "fringe/decode.h"
 #include "fringe/height.h"
 
