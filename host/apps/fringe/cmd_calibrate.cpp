@@ -48,6 +48,8 @@ options:
                             label (NAME=HEIGHT_MM) and you place it when asked
   --seed N                  simulated camera noise seed (default 1)
   --camera-scale F          simulated camera resolution factor, 0.25..1 (default 1)
+  --colour-stage on|off     the decoder's colour stage for coloured surfaces (default on;
+                            off decodes as without it, for comparison)
   --out FILE                the calibration file (YAML)
 
 example:
@@ -226,7 +228,7 @@ Status wait_enter(const Args &a, double seconds, const std::string &prompt)
 Status run(const Args &a)
 {
 	Status s = a.only({"reference", "targets", "objects", "model", "compensate", "profile", "pattern", "camera-scene",
-			   "verify", "wait", "seed", "camera-scale", "out", "board", "config"});
+			   "verify", "wait", "seed", "camera-scale", "out", "board", "config", "colour-stage"});
 	if (!s)
 		return s;
 	long iters, seed;
@@ -244,6 +246,9 @@ Status run(const Args &a)
 		opt.model = calib::ModelType::Geometric;
 	else if (model != "auto")
 		return {Error::Usage, "--model is auto, per-pixel or geometric"};
+	const std::string stage = a.str("colour-stage", "on");
+	if (stage != "on" && stage != "off")
+		return {Error::Usage, "--colour-stage is on or off"};
 	std::vector<std::pair<std::string, double>> planes, objects;
 	if (a.has("targets") && !(s = parse_list(a.str("targets"), "targets", planes)))
 		return s;
@@ -337,6 +342,7 @@ Status run(const Args &a)
 	calib::CalibrateReport rep;
 	if (!(s = calib::calibrate(*pat, camera, cw, chh, ref, steps, opt, cal, rep)))
 		return s;
+	cal.colour_stage = stage == "on";
 	if (!(s = calib::save(cal, a.str("out"))))
 		return s;
 
@@ -349,6 +355,10 @@ Status run(const Args &a)
 	for (int i = 0; i < cal.k; i++)
 		hues += (i ? ", " : "") + fmt(rep.setup.hue_shift_deg[i], 1);
 	info(a, "hue centres moved by " + hues + " deg from the nominal colours");
+	const auto &mx = cal.colour_mix.m;
+	info(a, "colour mixing (camera R, G, B rows): " + fmt(mx[0][0], 3) + " " + fmt(mx[0][1], 3) + " " + fmt(mx[0][2], 3) +
+			" / " + fmt(mx[1][0], 3) + " " + fmt(mx[1][1], 3) + " " + fmt(mx[1][2], 3) + " / " + fmt(mx[2][0], 3) +
+			" " + fmt(mx[2][1], 3) + " " + fmt(mx[2][2], 3) + "; colour stage " + stage);
 	const calib::FitReport &f = rep.fit;
 	if (f.geometric_ok)
 		info(a, "geometric: h_p " + fmt(f.geometric.h_p, 2) + " mm, h_c " + fmt(f.geometric.h_c, 2) + " mm" +

@@ -165,6 +165,8 @@ fringe_decode_config decode_config(const Calibration &cal)
 		c.classify.centre_turn16[i] = cal.hue_centre_turn16[i];
 	if (cal.phase_corr.size() == FRINGE_PHASE_CORR_SIZE)
 		c.phase_corr_turn16 = cal.phase_corr.data();
+	if (cal.colour_mix.measured && cal.colour_stage)
+		c.colour = colour_stage_config(cal.colour_mix);
 	return c;
 }
 
@@ -254,6 +256,10 @@ uint64_t content_hash(const Calibration &c)
 	H.pod(c.period_q16);
 	H.pod(c.demod);
 	H.vec(c.phase_corr);
+	if (c.colour_mix.measured) { // absent from older files, so hashed only when present
+		H.bytes(c.colour_mix.m, sizeof c.colour_mix.m);
+		H.pod(c.colour_stage);
+	}
 	H.pod(c.reference.compact);
 	H.bytes(c.reference.model.p, sizeof c.reference.model.p);
 	H.pod(c.reference.model.uses_camera);
@@ -338,6 +344,10 @@ Status save(const Calibration &c, const std::string &path)
 		fs << "period_q16" << static_cast<double>(c.period_q16);
 		fs << "demod" << static_cast<int>(c.demod);
 		write_vec(fs, "phase_corr_turn16", std::vector<int>(c.phase_corr.begin(), c.phase_corr.end()));
+		if (c.colour_mix.measured) {
+			write_doubles(fs, "colour_mixing", std::vector<double>(&c.colour_mix.m[0][0], &c.colour_mix.m[0][0] + 9));
+			fs << "colour_stage" << static_cast<int>(c.colour_stage);
+		}
 		fs << "reference" << "{";
 		fs << "compact" << static_cast<int>(c.reference.compact);
 		write_doubles(fs, "model", std::vector<double>(c.reference.model.p, c.reference.model.p + 5));
@@ -518,6 +528,23 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 			if (v < -32768 || v > 32767)
 				return bad("out of range: phase correction entry " + std::to_string(v));
 			c.phase_corr.push_back(static_cast<int16_t>(v));
+		}
+		if (!fs["colour_mixing"].empty()) {
+			std::vector<double> cm;
+			read_doubles(fs["colour_mixing"], cm);
+			if (cm.size() != 9)
+				return bad("wrong size: the colour mixing has " + std::to_string(cm.size()) + " entries, expected 9");
+			for (int i = 0; i < 9; i++) {
+				if (!std::isfinite(cm[i]) || cm[i] < -1 || cm[i] > 1.5)
+					return bad("out of range: colour mixing entry " + std::to_string(cm[i]));
+				c.colour_mix.m[i / 3][i % 3] = cm[i];
+			}
+			for (int i = 0; i < 3; i++)
+				if (!(c.colour_mix.m[i][i] >= 1.0 / 16))
+					return bad("out of range: colour mixing diagonal " + std::to_string(c.colour_mix.m[i][i]) +
+						   " (a camera channel 16 times weaker than another)");
+			c.colour_mix.measured = true;
+			c.colour_stage = static_cast<int>(fs["colour_stage"]) != 0;
 		}
 		cv::FileNode r = fs["reference"];
 		if (!r.isMap())

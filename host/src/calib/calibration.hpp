@@ -5,6 +5,7 @@
 // order: format, version, created, camera size, the pattern (all of struct
 // fringe_pattern incl. its sequence), the compensated profile, hue centres,
 // camera-side period, decode options, the phase-correction table, the
+// colour mixing (optional: files without it load with it unmeasured), the
 // reference phase (its projective model or the per-pixel map), the model
 // (type, parameters, per-pixel a and b), the camera model, the fit report,
 // then `checksum` (FNV-1a 64 over the content, see content_hash()) and the end
@@ -19,6 +20,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "calib/colour_calib.hpp"
 #include "calib/fit.hpp"
 #include "core/camera_model.hpp"
 #include "core/decoder.hpp"
@@ -54,6 +56,8 @@ struct Calibration {
 	uint32_t period_q16 = 0;        // fringe period seen by the camera, camera px, 16.16
 	uint32_t demod = FRINGE_DEMOD_DEFAULT;
 	std::vector<int16_t> phase_corr; // empty, or FRINGE_PHASE_CORR_SIZE entries (turn16)
+	ColourMixing colour_mix;        // camera channel mixing on the reference plane (optional key colour_mixing)
+	bool colour_stage = true;       // the decoder's colour stage (with the mixing; key colour_stage)
 	// Geometry.
 	uint32_t width = 0, height = 0; // camera frame size
 	ReferencePhase reference;
@@ -86,7 +90,8 @@ struct Calibration {
 };
 
 // The decoder configuration a calibration implies (borrows cal.pattern and
-// cal.phase_corr: cal must outlive the decoder).
+// cal.phase_corr: cal must outlive the decoder). The colour stage is on when
+// the mixing was measured and colour_stage is set.
 fringe_decode_config decode_config(const Calibration &cal);
 Status make_decoder(const Calibration &cal, Decoder &dec, unsigned threads = 0);
 

@@ -215,8 +215,10 @@ Status measure_decode_setup(const cv::Mat &frame, Calibration &cal, DecodeSetupR
 			rep.hue_shift_deg[c] =
 				static_cast<int16_t>(cal.hue_centre_turn16[c] - nominal[c]) * (360.0 / 65536.0);
 		}
+		if (round == 1) // with the final hue centres: the channel mixing for the colour stage
+			s = fit_colour_mixing(frame, dec, cal.pattern, cal.colour_mix);
 	}
-	return Status::ok();
+	return s.context("reference plane");
 }
 
 Status set_reference(Calibration &cal, const cv::Mat &phase, double compact_max_percent)

@@ -52,7 +52,8 @@ void init_calibration(Calibration &cal, const fringe_pattern &pat, uint32_t cam_
 // Measures what the decoder needs from a frame of the bare reference plane:
 // the camera-side period (fringe_estimate_period) and the hue centres of the
 // k colours (circular mean of the hue of pixels whose decoded fringe colour
-// is known, two rounds). Updates cal.period_q16, cal.hue_centre_turn16.
+// is known, two rounds), and the channel mixing (fit_colour_mixing). Updates
+// cal.period_q16, cal.hue_centre_turn16, cal.colour_mix.
 struct DecodeSetupReport {
 	double period_px = 0;
 	double hue_shift_deg[FRINGE_MAX_K] = {}; // measured centre minus the colour's nominal hue

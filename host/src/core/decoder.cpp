@@ -4,6 +4,8 @@
 #include <limits>
 #include <thread>
 
+#include <opencv2/imgproc.hpp>
+
 namespace fringe {
 
 Status Decoder::init(const fringe_decode_config &cfg, unsigned threads)
@@ -62,6 +64,12 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 		o.wrapped_turn16 = reinterpret_cast<uint16_t *>(out.wrapped.data);
 		o.order = reinterpret_cast<uint16_t *>(out.order.data);
 	}
+	if (dec_->colour.on) {
+		out.surface.create(h, w, CV_8UC3);
+		o.surface_rgb = out.surface.data;
+	} else {
+		out.surface.release();
+	}
 	const uint32_t lines = dec_->lines;
 	std::vector<int32_t> res(threads_, 0);
 	std::vector<fringe_decode_stats> stats(threads_, fringe_decode_stats{});
@@ -93,6 +101,8 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 		out.stats.proven += stats[t].proven;
 		out.stats.anchored += stats[t].anchored;
 	}
+	if (!out.surface.empty())
+		cv::cvtColor(out.surface, out.surface, cv::COLOR_RGB2BGR);
 	if (fringe_decode_check(&out.stats) == FRINGE_ERR_MISMATCH) {
 		const fringe_pattern &p = *c.pattern;
 		return {Error::NoFringes,

@@ -21,6 +21,8 @@ struct DecodeResult {
 	cv::Mat norm;     // CV_16UC1 normalised intensity, q15
 	cv::Mat wrapped;  // CV_16UC1 wrapped phase, turn16
 	cv::Mat order;    // CV_16UC1 fringe order
+	// With the colour stage on (fringe/colour.h), always:
+	cv::Mat surface;  // CV_8UC3, BGR: surface colour, DN under white light of the pattern's peak
 	long valid = 0;   // number of valid pixels
 	fringe_decode_stats stats{}; // evidence behind the orders (colour mode), whole frame
 };

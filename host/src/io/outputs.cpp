@@ -166,9 +166,10 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 		done(d + "/mask.png");
 	}
 	if (opt.ply) {
-		// Colour: the result's plane, else estimated from the frame, else
-		// the frame itself (no fringes to estimate from), else none.
-		cv::Mat colour = r.colour;
+		// Colour: the result's plane, else the decoder's colour stage, else
+		// estimated from the frame, else the frame itself (no fringes to
+		// estimate from), else none.
+		cv::Mat colour = r.colour.empty() ? r.decode.surface : r.colour;
 		if (colour.empty() && !r.frame.empty() && r.frame.type() == CV_8UC3 &&
 		    r.frame.size() == r.points.size()) {
 			if (!estimate_colour(r.frame, r.decode, opt.colour, colour))
