@@ -53,7 +53,10 @@ Status open_board(const Args &a, Board &out)
 	}
 	if (!(s = sim::make_head(*scene, opt, out.head)))
 		return s.context("board sim");
-	out.truth = [scene](const RgbImage &pattern, cv::Mat &height_mm, cv::Mat &lit_seen) -> Status {
+	for (size_t i = 0; i < scene->objects.size(); i++)
+		out.objects.push_back(scene->objects[i].name.empty() ? "object " + std::to_string(i + 1)
+								     : scene->objects[i].name);
+	out.truth = [scene](const RgbImage &pattern, cv::Mat &height_mm, cv::Mat &lit_seen, cv::Mat &object) -> Status {
 		sim::GroundTruth gt;
 		cv::Mat radiance;
 		Status st = sim::render_radiance(*scene, pattern, radiance, &gt);
@@ -61,6 +64,7 @@ Status open_board(const Args &a, Board &out)
 			return st;
 		height_mm = gt.height_mm;
 		lit_seen = gt.lit_seen;
+		object = gt.object;
 		return Status::ok();
 	};
 	return Status::ok();

@@ -20,8 +20,10 @@ struct Board {
 	std::string source; // the scene file or the board file
 	Head head;
 	// The simulator only: the ground truth under a pattern (height mm NaN
-	// where nothing, lit-and-seen mask); empty on a real board.
-	std::function<Status(const RgbImage &pattern, cv::Mat &height_mm, cv::Mat &lit_seen)> truth;
+	// where nothing, lit-and-seen mask, 1 + index of the object seen in
+	// objects); empty on a real board.
+	std::function<Status(const RgbImage &pattern, cv::Mat &height_mm, cv::Mat &lit_seen, cv::Mat &object)> truth;
+	std::vector<std::string> objects; // the scene's object names ("object N" when unnamed)
 };
 
 // The options open_board reads, for Args::only(), and their help text.

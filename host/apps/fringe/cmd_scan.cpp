@@ -68,14 +68,28 @@ Status run(const Args &a)
 		      r.decode.valid, sum.vertices, (st.frame_ns - st.on_ns) / 1e6);
 	info(a, line);
 	if (a.has("eval")) {
-		cv::Mat truth, lit;
-		if (!(s = board.truth(so.pattern, truth, lit)))
+		cv::Mat truth, lit, object;
+		if (!(s = board.truth(so.pattern, truth, lit, object)))
 			return s;
 		HeightErrors e;
 		if (!(s = height_errors(r.height_mm, truth, lit, e)))
 			return s;
 		std::string name = board.source.substr(board.source.rfind('/') + 1);
 		report_errors(a, name.substr(0, name.rfind('.')), e, &j);
+		// and each object of the scene that is lit and seen
+		j.begin_array("objects");
+		for (size_t i = 0; i < board.objects.size() && i < 254; i++) {
+			cv::Mat mask = object == static_cast<int>(i + 1);
+			if (cv::countNonZero(mask & lit) == 0)
+				continue;
+			if (!(s = height_errors(r.height_mm, truth, lit, e, mask)))
+				return s;
+			report_errors(a, "  " + board.objects[i], e, nullptr);
+			j.begin_object().str("object", board.objects[i]).num("mean_abs_mm", e.mean_abs_mm);
+			j.num("rms_mm", e.rms_mm).num("coverage", e.coverage).num("gross_rate", e.gross_rate);
+			j.integer("valid", e.valid).integer("lit_seen", e.lit_seen).end_object();
+		}
+		j.end_array();
 	}
 	j.begin_array("files");
 	for (const auto &f : written)
