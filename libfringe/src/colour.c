@@ -22,24 +22,33 @@
  * one lies wholly on the pixel's own surface whenever the pixel is W from
  * one of its surface's ends, and the smaller of the two peaks is that one's
  * (the other window adds a second surface, which can only raise its peak,
- * unless the neighbour reflects c less: then the min takes the neighbour's
- * lower value near the boundary, which lifts the channel more than needed
- * there, and the classifier sees a paler, still well separated hue).
+ * unless the neighbour reflects c less: then, within W of the boundary, the
+ * min takes the neighbour's lower value wherever the stretch between the
+ * pixel and the boundary holds no peak of c; such a pixel is recognised by
+ * its own neighbourhood of 1.5 periods being brighter in c than that value,
+ * and takes the other side's).
  *
- * The sliding maximum is van Herk / Gil-Werman: blocks of W + 1 pixels,
- * prefix and suffix maxima inside each block, max[j, j + W] =
- * max(suffix[j], prefix[j + W]): three comparisons per pixel and channel,
- * whatever W.
+ * Cost: the line is cut into blocks of 8 px; each channel's maximum per
+ * block is one comparison per pixel, and the rest runs on blocks: the
+ * windows are whole blocks (W rounded), their sliding maximum is van Herk /
+ * Gil-Werman (blocks of W + 1, prefix and suffix maxima inside each,
+ * max[j, j + W] = max(suffix[j], prefix[j + W])), and the gains are one
+ * division per block and channel. A line where no block is lifted (every
+ * line of a white scene) is read by the decoder from the frame itself; only
+ * a lifted line costs a multiplication per pixel and channel.
  *
  * Fixed point: channels and reflectances in DN (u8), white balance in Q12,
- * gains in Q8 (256 = 1), cached while the reflectances do not change (they
- * change only where a window's peak enters or leaves).
+ * gains in Q8 (256 = 1).
  */
 #include "internal.h"
 
 #define DEFAULT_LIFT_U8 115     /* 0.45 */
 #define DEFAULT_GAIN_MAX_Q4 128 /* 8.0 */
 #define DEFAULT_VAL_MIN 24
+
+/* Blocks of BLOCK px: the reflectance is estimated per block, which costs
+ * one comparison per pixel and channel; the windows are whole blocks. */
+#define BLOCK 8u
 
 int fringe__colour_init(struct fringe_colour_stage *cs, const struct fringe_colour_config *cfg,
 			const struct fringe_pattern *pat, uint32_t period_q16, uint32_t len)
@@ -89,91 +98,131 @@ int fringe__colour_init(struct fringe_colour_stage *cs, const struct fringe_colo
 	if (cs->gain_max_q8 < 256u)
 		return FRINGE_ERR_INVAL;
 	cs->val_min = cfg->val_min ? cfg->val_min : DEFAULT_VAL_MIN;
+	/* the neighbourhood of a block: 1.5 periods on each side, in blocks */
+	cs->near_blocks = (uint32_t)FRINGE__MIN(((3u * (uint64_t)period_q16) >> 17) / BLOCK + 1u, 64u);
 	return 0;
+}
+
+
+static uint32_t blocks_of(uint32_t len)
+{
+	return (len + BLOCK - 1u) / BLOCK;
 }
 
 size_t fringe__colour_workspace(uint32_t len)
 {
-	return 6u * (size_t)len; /* e, prefix, suffix (len each) and R (3 len) */
+	/* block maxima, prefix, suffix (nb each) and R (3 nb), then the gains (3 nb, u16) */
+	return 6u * (size_t)blocks_of(len) + 6u * (size_t)blocks_of(len) + 8u;
 }
 
-/* R of one channel: e (smoothed, white balanced) -> min of the one-sided
- * window peaks, into r. pre and suf are scratch of len. */
-static void channel_peaks(const uint8_t *e, uint32_t len, uint32_t w, uint8_t *pre, uint8_t *suf, uint8_t *r)
+/* R of one channel from its block maxima e (nb): the min of the one-sided
+ * window peaks, w blocks on each side, into r. pre and suf: scratch of nb. */
+static void channel_peaks(const uint8_t *e, uint32_t nb, uint32_t w, uint32_t h, uint8_t *pre, uint8_t *suf,
+			  uint8_t *r)
 {
 	uint32_t j, b = w + 1u, k, whole = 0;
 
-	for (j = 0, k = 0; j < len; j++, k++) {
+	for (j = 0, k = 0; j < nb; j++, k++) {
 		if (k == b)
 			k = 0;
 		pre[j] = k == 0 ? e[j] : FRINGE__MAX(pre[j - 1], e[j]);
 		whole = FRINGE__MAX(whole, e[j]);
 	}
-	/* suffix maxima: blocks end at b - 1, 2b - 1, ... and at the line's end */
-	for (j = len; j-- > 0;) {
-		bool end = j + 1u == len || (j + 1u) % b == 0;
+	/* suffix maxima: blocks of b end before each multiple of b, and at the end */
+	for (j = nb; j-- > 0;) {
+		bool end = j + 1u == nb || (j + 1u) % b == 0;
 
 		suf[j] = end ? e[j] : FRINGE__MAX(suf[j + 1], e[j]);
 	}
-	for (j = 0; j < len; j++) {
-		bool left = j >= w, right = j + w < len;
+	for (j = 0; j < nb; j++) {
+		bool left = j >= w, right = j + w < nb;
 		uint32_t lv = left ? FRINGE__MAX(suf[j - w], pre[j]) : 0u;
 		uint32_t rv = right ? FRINGE__MAX(suf[j], pre[j + w]) : 0u;
 
-		r[j] = (uint8_t)(left && right ? FRINGE__MIN(lv, rv) : left ? lv : right ? rv : whole);
+		uint32_t lo = FRINGE__MIN(lv, rv), near = 0, i;
+
+		if (left && right) {
+			/* the lower side is this surface's unless the pixel's own
+			 * neighbourhood (h blocks each side) is brighter than it by a
+			 * quarter: then the pixel lies on the brighter surface, near its
+			 * edge, where the other window saw no peak of c */
+			for (i = j > h ? j - h : 0u; i <= j + h && i < nb; i++)
+				near = FRINGE__MAX(near, e[i]);
+			r[j] = (uint8_t)(4u * near > 5u * lo ? FRINGE__MAX(lv, rv) : lo);
+		} else {
+			r[j] = (uint8_t)(left ? lv : right ? rv : whole);
+		}
 	}
 }
 
-void fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *src, uint32_t step, uint32_t ri,
+bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *src, uint32_t step, uint32_t ri,
 			 uint32_t bi, uint32_t len, uint32_t sat, uint8_t *ws, uint8_t *lifted_rgb, uint8_t *refl_rgb)
 {
-	uint8_t *e = ws, *pre = ws + len, *suf = ws + 2u * len, *r = ws + 3u * len;
-	uint32_t idx[3], c, j, g[3] = {256u, 256u, 256u}, last[3] = {256u, 256u, 256u};
+	uint32_t nb = blocks_of(len), idx[3], c, j, b;
+	uint8_t *e = ws, *pre = ws + nb, *suf = ws + 2u * nb, *r = ws + 3u * nb;
+	uint16_t *g = (uint16_t *)(void *)(ws + FRINGE__ALIGN8(6u * (size_t)nb));
+	bool lift = false;
 	const uint8_t *p;
 
 	idx[0] = ri;
 	idx[1] = 1;
 	idx[2] = bi;
-	for (c = 0; c < 3; c++) {
-		uint32_t wb = cs->wb_q12[c];
+	/* block maxima of the three channels in one pass; r holds them (RGB planes) until the windows */
+	for (b = 0, p = src; b < nb; b++) {
+		uint32_t m0 = 0, m1 = 0, m2 = 0, j1 = FRINGE__MIN((b + 1u) * BLOCK, len);
 
-		for (j = 0, p = src; j < len; j++, p += step) {
-			uint32_t a = j > 0 ? (p - step)[idx[c]] : p[idx[c]];
-			uint32_t z = j + 1u < len ? (p + step)[idx[c]] : p[idx[c]];
-			uint32_t s = (a + 2u * p[idx[c]] + z + 2u) >> 2;
-
-			e[j] = (uint8_t)FRINGE__MIN((s * wb + 2048u) >> 12, 255u);
+		for (j = b * BLOCK; j < j1; j++, p += step) {
+			m0 = FRINGE__MAX(m0, p[ri]);
+			m1 = FRINGE__MAX(m1, p[1]);
+			m2 = FRINGE__MAX(m2, p[bi]);
 		}
-		channel_peaks(e, len, cs->window[c], pre, suf, r + (size_t)c * len);
+		r[b] = (uint8_t)FRINGE__MIN((m0 * cs->wb_q12[0] + 2048u) >> 12, 255u);
+		r[nb + b] = (uint8_t)FRINGE__MIN((m1 * cs->wb_q12[1] + 2048u) >> 12, 255u);
+		r[2u * nb + b] = (uint8_t)FRINGE__MIN((m2 * cs->wb_q12[2] + 2048u) >> 12, 255u);
 	}
-	for (j = 0, p = src; j < len; j++, p += step) {
-		uint32_t rc[3], rmax = 0;
+	for (c = 0; c < 3; c++) {
+		uint32_t w = (cs->window[c] + BLOCK / 2u) / BLOCK;
+
+		memcpy(e, r + (size_t)c * nb, nb);
+		channel_peaks(e, nb, FRINGE__MAX(w, 1u), cs->near_blocks, pre, suf, r + (size_t)c * nb);
+	}
+	/* the gains of each block */
+	for (b = 0; b < nb; b++) {
+		uint32_t rc[3], rmax = 0, thr;
 
 		for (c = 0; c < 3; c++) {
-			rc[c] = r[(size_t)c * len + j];
+			rc[c] = r[(size_t)c * nb + b];
 			if (cs->lit[c])
 				rmax = FRINGE__MAX(rmax, rc[c]);
 		}
-		if (rc[0] != last[0] || rc[1] != last[1] || rc[2] != last[2]) {
-			uint32_t thr = (rmax * cs->lift_u8 + 128u) >> 8;
+		thr = (rmax * cs->lift_u8 + 128u) >> 8;
+		for (c = 0; c < 3; c++) {
+			uint32_t gc = 256u;
 
-			for (c = 0; c < 3; c++) {
-				g[c] = 256u;
-				if (cs->lit[c] && rmax >= cs->val_min && rc[c] < thr)
-					g[c] = FRINGE__MIN((thr << 8) / FRINGE__MAX(rc[c], 1u), cs->gain_max_q8);
-				last[c] = rc[c];
-			}
+			if (cs->lit[c] && rmax >= cs->val_min && rc[c] < thr)
+				gc = FRINGE__MIN((thr << 8) / FRINGE__MAX(rc[c], 1u), cs->gain_max_q8);
+			g[3u * b + c] = (uint16_t)gc;
+			lift = lift || gc != 256u;
 		}
+	}
+	if (refl_rgb)
+		for (j = 0; j < len; j++)
+			for (c = 0; c < 3; c++)
+				refl_rgb[3u * j + c] = r[(size_t)c * nb + j / BLOCK];
+	if (!lift)
+		return false;
+	for (j = 0, p = src; j < len; j++, p += step) {
+		const uint16_t *gb = g + 3u * (j / BLOCK);
+
 		for (c = 0; c < 3; c++) {
 			uint32_t v = p[idx[c]];
 
-			if (g[c] != 256u && v < sat)
-				v = FRINGE__MIN((v * g[c] + 128u) >> 8, sat - 1u);
+			if (gb[c] != 256u && v < sat)
+				v = FRINGE__MIN((v * gb[c] + 128u) >> 8, sat - 1u);
 			lifted_rgb[3u * j + c] = (uint8_t)v;
-			if (refl_rgb)
-				refl_rgb[3u * j + c] = (uint8_t)rc[c];
 		}
 	}
+	return true;
 }
 
 void fringe__colour(const struct fringe_decoder *dec, struct fringe__line *line)
@@ -196,8 +245,8 @@ void fringe__colour(const struct fringe_decoder *dec, struct fringe__line *line)
 		o = line->index;
 		istep = c->width;
 	}
-	fringe__colour_line(&dec->colour, p, step, ri, 2u - ri, len, c->saturation_max, line->colour_ws,
-			    line->lifted_rgb, refl);
+	line->lifted = fringe__colour_line(&dec->colour, p, step, ri, 2u - ri, len, c->saturation_max, line->colour_ws,
+					   line->lifted_rgb, refl);
 	if (!refl)
 		return;
 	for (j = 0; j < len; j++, o += istep) {

@@ -107,6 +107,7 @@ static size_t line_carve(uint32_t len, uint32_t taps, bool colour, uint8_t *ws, 
 
 	line->len = len;
 	line->lifted_rgb = colour ? take(ws, &o, 3u * len) : NULL;
+	line->lifted = false;
 	/* the stage's scratch, then the reflectance of the line (3 len) */
 	line->colour_ws = colour ? take(ws, &o, fringe__colour_workspace(len) + 3u * len) : NULL;
 	line->fr_max = len / 2u + 4u; /* one per minimum, the end partials and fragments */

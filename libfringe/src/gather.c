@@ -42,7 +42,7 @@ void fringe__gather(const struct fringe_decoder *dec, struct fringe__line *line)
 	const uint8_t *p;
 	uint8_t *v_pad = line->v_pad, *v = v_pad + r, *code = line->code, *pflag = line->pflag;
 
-	if (line->lifted_rgb) { /* the colour stage's line, RGB */
+	if (line->lifted) { /* the colour stage's line, RGB */
 		p = line->lifted_rgb;
 		step = 3u;
 		ri = 0;

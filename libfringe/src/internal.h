@@ -209,10 +209,12 @@ int fringe__colour_init(struct fringe_colour_stage *st, const struct fringe_colo
 /* Bytes of scratch of fringe__colour_line for lines of len px. */
 size_t fringe__colour_workspace(uint32_t len);
 /* One line of len px at src (step bytes apart, channel R at src[ri], B at
- * src[bi]): lifted_rgb (RGB, 3 len) and, when not NULL, the reflectance
- * refl_rgb (RGB, 3 len). A lifted channel stays below sat (the saturation
- * threshold); a raw value at sat or above is kept as it is. */
-void fringe__colour_line(const struct fringe_colour_stage *st, const uint8_t *src, uint32_t step, uint32_t ri,
+ * src[bi]): when not NULL the reflectance refl_rgb (RGB, 3 len), and, when
+ * some channel of the line is lifted, lifted_rgb (RGB, 3 len) and true
+ * (false: nothing lifted, lifted_rgb untouched). A lifted channel stays
+ * below sat (the saturation threshold); a raw value at sat or above is
+ * kept as it is. */
+bool fringe__colour_line(const struct fringe_colour_stage *st, const uint8_t *src, uint32_t step, uint32_t ri,
 			 uint32_t bi, uint32_t len, uint32_t sat, uint8_t *ws, uint8_t *lifted_rgb, uint8_t *refl_rgb);
 
 /* --- order decode (order.c) ------------------------------------------- */
@@ -256,6 +258,7 @@ struct fringe__line {
 	uint32_t index; /* this line's number in the frame */
 	/* planes */
 	uint8_t *lifted_rgb;      /* colour stage on: the line with weakly reflected channels lifted, RGB */
+	bool lifted;              /* this line is read from lifted_rgb (set by the colour stage) */
 	uint8_t *colour_ws;       /* colour stage on: its scratch, fringe__colour_workspace(len) bytes */
 	uint8_t *v_pad;           /* V (max of R, G, B), DN, with taps / 2 samples of padding on each side */
 	uint8_t *code;            /* hue code, FRINGE_CODE_UNKNOWN where unclassified */

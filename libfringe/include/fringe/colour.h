@@ -16,9 +16,10 @@
  *      on each side of every pixel; W spans the longest stretch of the
  *      pattern's sequence between two fringes lighting that channel, so
  *      each one-sided window holds at least one of that channel's own
- *      fringe peaks. The reflectance R_c is the smaller of the two one-sided peaks
- *      (at a boundary between surfaces one side lies wholly on the pixel's
- *      own surface), or the full side's near the line's ends.
+ *      fringe peaks. The reflectance R_c is the smaller of the two one-sided
+ *      peaks (at a boundary between surfaces one side lies wholly on the
+ *      pixel's own surface) unless the pixel's own neighbourhood is brighter
+ *      than that, or the full side's near the line's ends.
  *   2. With Rmax the largest R_c, channel c gets the gain
  *      g_c = max(1, lift * Rmax / R_c), at most gain_max: a channel
  *      reflected at least lift times the strongest keeps its values (so a
@@ -56,6 +57,7 @@ struct fringe_colour_stage {
 	uint8_t lit[3];       /* the pattern lights camera channel R, G, B with some colour */
 	uint32_t window[3];   /* W of R, G, B, px */
 	uint32_t lift_u8, gain_max_q8, val_min;
+	uint32_t near_blocks; /* a pixel's neighbourhood for the side check, blocks of 8 px */
 	uint32_t wb_q12[3];   /* white balance 4096 * 4096 / response */
 };
 
