@@ -5,7 +5,10 @@
  * on one thread per core (line bands). Reports ns per pixel, frames per
  * second, the ratio to a memcpy of the frame and to one plain RGB -> HSV
  * pass (fringe_rgb_to_hsv_row) measured in the same run (medians of the
- * repeats), workspace and table bytes. --json prints one JSON object.
+ * repeats), workspace and table bytes, and the cost of the colour stage
+ * (fringe/colour.h): decode time with it on over off, 1 thread, the two
+ * timed alternately in the same run (median of the ratios, colour_ratio).
+ * --json prints one JSON object.
  * Options: --json, --repeat N, --sizes WxH[,WxH...], --text-aarch64 BYTES.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -221,6 +224,33 @@ int main(int argc, char **argv)
 					       "\"hsv_ns_per_pixel\":%.3f}",
 					       rl ? "," : "", W, H, th, tm * 1e9 / n, 1 / tm, tm / t_mem, tm / t_hsv, t1 / tm, ws,
 					       (double)ws / W, t_mem * 1e9 / n, t_hsv * 1e9 / n);
+		}
+		{ /* the colour stage: on against off, alternately */
+			struct fringe_decoder dec_c;
+			size_t ws_c;
+			double *rt = malloc(sizeof(double) * (size_t)repeat), ratio;
+
+			cfg.colour.on = 1;
+			if ((r = fringe_decoder_init(&dec_c, &cfg)) < 0) {
+				fprintf(stderr, "init (colour stage): %s\n", fringe_strerror(r));
+				return 1;
+			}
+			ws_c = fringe_decode_workspace_size(&dec_c);
+			free(jobs[0].work);
+			jobs[0].work = malloc(ws_c);
+			jobs[0].ws = ws_c;
+			decode_once(&dec_c, &img, &out, jobs, 1);
+			for (a = 0; a < repeat; a++) {
+				double off = decode_once(&dec, &img, &out, jobs, 1);
+
+				rt[a] = decode_once(&dec_c, &img, &out, jobs, 1) / off;
+			}
+			ratio = median(rt, repeat);
+			if (!json)
+				printf("%4ux%-5u   1 colour stage on / off: %.3f\n", W, H, ratio);
+			rl += (size_t)snprintf(results + rl, sizeof(results) - rl,
+					       ",{\"width\":%u,\"height\":%u,\"threads\":1,\"colour_ratio\":%.3f}", W, H, ratio);
+			free(rt);
 		}
 		for (i = 0; i < 64; i++)
 			free(jobs[i].work);
