@@ -10,6 +10,8 @@ fringe=${FRINGE:?set FRINGE to the fringe binary}
 out=${OUT:-out/demo}
 S=platform/sim/scenes
 scenes=${DEMO_SCENES:-"cuboid_beam fan_blade sphere step coloured"}
+# scenes whose table rows are followed by one row per object (plane and each block)
+split=${DEMO_SPLIT:-"coloured coloured_pastel colour_checker checkerboard"}
 mkdir -p "$out"
 log() { printf '\n== %s\n' "$*" >&2; }
 
@@ -50,6 +52,14 @@ for r in "${rows[@]}"; do
 		"$(field "$r" mean_mm)" "$(field "$r" mean_abs_mm)" "$(field "$r" rms_mm)" "$(field "$r" p95_mm)" \
 		"$(field "$r" max_mm)" "$(awk "BEGIN{print 100*$(field "$r" coverage)}")" \
 		"$(awk "BEGIN{print 100*$(field "$r" gross_rate)}")"
+	sc=$(field "$r" scene)
+	if [[ " $split " == *" $sc "* ]]; then
+		grep -o '{"object":[^}]*}' "$out/$sc/summary.json" | while read -r o; do
+			printf '  %-12s %8s %9.3f %8.3f %8s %8s %9.1f %7.2f\n' "$(field "$o" object)" "" \
+				"$(field "$o" mean_abs_mm)" "$(field "$o" rms_mm)" "" "" \
+				"$(awk "BEGIN{print 100*$(field "$o" coverage)}")" "$(awk "BEGIN{print 100*$(field "$o" gross_rate)}")"
+		done
+	fi
 done
 printf '\nresults in %s: calib.yaml, compensation/ (pattern, phase_error.png), and per scene\n' "$out"
 printf 'height.png, height.tiff, mask.png, cloud.ply, preview.png, profile_*.csv/png, report.png;\n'

@@ -1,5 +1,6 @@
 // fringe scan: one scan on a head (show the pattern, capture one frame
 // exposed after it is on, decode, heights, files).
+#include <algorithm>
 #include <cstdio>
 
 #include "boards.hpp"
@@ -76,16 +77,25 @@ Status run(const Args &a)
 			return s;
 		std::string name = board.source.substr(board.source.rfind('/') + 1);
 		report_errors(a, name.substr(0, name.rfind('.')), e, &j);
-		// and each object of the scene that is lit and seen
+		// and each object of the scene that is lit and seen (objects of one
+		// name together: the squares of a checkerboard)
 		j.begin_array("objects");
+		std::vector<std::string> done;
 		for (size_t i = 0; i < board.objects.size() && i < 254; i++) {
-			cv::Mat mask = object == static_cast<int>(i + 1);
+			const std::string &on = board.objects[i];
+			if (std::find(done.begin(), done.end(), on) != done.end())
+				continue;
+			done.push_back(on);
+			cv::Mat mask = cv::Mat::zeros(object.size(), CV_8UC1);
+			for (size_t k = i; k < board.objects.size() && k < 254; k++)
+				if (board.objects[k] == on)
+					mask |= object == static_cast<int>(k + 1);
 			if (cv::countNonZero(mask & lit) == 0)
 				continue;
 			if (!(s = height_errors(r.height_mm, truth, lit, e, mask)))
 				return s;
-			report_errors(a, "  " + board.objects[i], e, nullptr);
-			j.begin_object().str("object", board.objects[i]).num("mean_abs_mm", e.mean_abs_mm);
+			report_errors(a, "  " + on, e, nullptr);
+			j.begin_object().str("object", on).num("mean_abs_mm", e.mean_abs_mm);
 			j.num("rms_mm", e.rms_mm).num("coverage", e.coverage).num("gross_rate", e.gross_rate);
 			j.integer("valid", e.valid).integer("lit_seen", e.lit_seen).end_object();
 		}

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "io/atomic_file.hpp"
+#include "io/image_file.hpp"
 
 namespace fringe {
 
@@ -18,7 +19,7 @@ const char *output_options_help()
 {
 	return "Output options:\n"
 	       "  --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff,\n"
-	       "                    mask, preview, report, all, none (default ply,png16,tiff,mask,preview)\n"
+	       "                    mask, preview, report, albedo, all, none (default ply,png16,tiff,mask,preview)\n"
 	       "  --profile SPECS   cross sections: row:Y, col:X, line:X0,Y0,X1,Y1 (px); several\n"
 	       "                    separated by ';' or spaces\n"
 	       "  --png-scale MM    height.png step in mm (default automatic: 1, 2 or 5 x 10^k)\n"
@@ -28,7 +29,7 @@ const char *output_options_help()
 	       "  --organised       cloud.ply organised: every pixel, NaN where invalid\n"
 	       "Files: height.png (height_mm = offset_mm + value * scale_mm, 0 invalid, both in tEXt),\n"
 	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, preview.png,\n"
-	       "  profile_<name>.csv/.png, report.png\n";
+	       "  profile_<name>.csv/.png, report.png, albedo.png (the surface colour, fringes removed)\n";
 }
 
 static bool parse_num(const std::string &t, double &v)
@@ -64,7 +65,7 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 		std::vector<std::string> items = split(it->second, ",");
 		if (items.empty())
 			return {Error::Usage, "--outputs needs a list (for example ply,png16,preview)"};
-		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = false;
+		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.albedo = false;
 		o.ply_opt = PlyOptions();
 		for (const std::string &i : items) {
 			if (i == "ply") {
@@ -85,14 +86,16 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 				o.preview = true;
 			} else if (i == "report") {
 				o.report = true;
+			} else if (i == "albedo") {
+				o.albedo = true;
 			} else if (i == "all") {
-				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = true;
+				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.albedo = true;
 			} else if (i == "none") {
 				// nothing (profiles only, for example)
 			} else {
 				return {Error::Usage, "--outputs: unknown output '" + i +
 							      "' (known: ply, ply-ascii, organised, quality, png16, tiff, "
-							      "mask, preview, report, all, none)"};
+							      "mask, preview, report, albedo, all, none)"};
 			}
 		}
 	}
@@ -181,6 +184,11 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 		if (!(s = write_ply(d + "/cloud.ply", r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices)))
 			return s;
 		done(d + "/cloud.ply");
+	}
+	if (opt.albedo && !r.decode.surface.empty()) { // only with the colour stage (a calibration with the mixing)
+		if (!(s = write_image(d + "/albedo.png", r.decode.surface)))
+			return s;
+		done(d + "/albedo.png");
 	}
 	if (opt.preview) {
 		height_range(r.height_mm, opt.preview_opt, sum.preview_lo, sum.preview_hi);

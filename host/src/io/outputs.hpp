@@ -41,6 +41,7 @@ namespace fringe {
 struct OutputOptions {
 	bool ply = true, height_png = true, height_tiff = true, mask = true, preview = true;
 	bool report = false;
+	bool albedo = false;      // albedo.png: the decoder's surface colour estimate
 	PlyOptions ply_opt;       // ascii, organised, quality
 	HeightPngOptions png;
 	PreviewOptions preview_opt;
