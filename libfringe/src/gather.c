@@ -68,11 +68,15 @@ void fringe__gather(const struct fringe_decoder *dec, struct fringe__line *line)
 	const struct fringe_decode_config *c = &dec->cfg;
 	const struct fringe_image *img = line->img;
 	uint32_t len = line->len, r = dec->taps / 2u, bpp = fringe__bpp(img->format), j, step;
-	uint32_t sat = c->saturation_max;
+	uint32_t sat = c->saturation_max, ri = img->format == FRINGE_FMT_BGR888 ? 2u : 0u; /* index of R */
 	const uint8_t *p;
 	uint8_t *v_pad = line->v_pad, *v = v_pad + r, *code = line->code, *pflag = line->pflag;
 
-	if (c->orientation == FRINGE_VERTICAL) {
+	if (line->lifted) { /* the colour stage's line, RGB */
+		p = line->lifted_rgb;
+		step = 3u;
+		ri = 0;
+	} else if (c->orientation == FRINGE_VERTICAL) {
 		p = img->data + (size_t)line->index * img->stride;
 		step = bpp;
 	} else {
@@ -98,7 +102,7 @@ void fringe__gather(const struct fringe_decoder *dec, struct fringe__line *line)
 
 		g.cls = line->cls;
 		g.hue_code = dec->hue_code;
-		g.ri = img->format == FRINGE_FMT_BGR888 ? 2u : 0u;
+		g.ri = ri;
 		g.sat_max = sat;
 		line->k->gather_row(&g, p, step, len, v, pflag, code);
 	}

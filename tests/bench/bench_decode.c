@@ -9,7 +9,10 @@
  * (fringe_rgb_to_hsv_row) and one OpenCV cvtColor BGR -> HSV pass on one
  * thread (ratio_opencv_hsv, the outside yardstick); every repeat times all
  * of them in turn and the figures are medians over the repeats. Also
- * workspace and table bytes. --json prints one JSON object.
+ * workspace and table bytes, and the cost of the colour stage
+ * (fringe/colour.h): decode time with it on over off, 1 thread, best path,
+ * the two timed alternately in the same run (median of the ratios,
+ * colour_ratio). --json prints one JSON object.
  * Options: --json, --repeat N, --sizes WxH[,WxH...], --text-aarch64 BYTES.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -253,6 +256,33 @@ int main(int argc, char **argv)
 		if (!json)
 			printf("%4ux%-5u references: memcpy %.3f, own HSV row %.3f, OpenCV cvtColor HSV %.3f ns/px\n", W, H,
 			       m_mem * 1e9 / n, m_hsv * 1e9 / n, m_cv * 1e9 / n);
+		{ /* the colour stage: on against off, alternately */
+			struct fringe_decoder dec_c;
+			size_t ws_c;
+			double *rt = malloc(sizeof(double) * (size_t)repeat), ratio;
+
+			cfg.colour.on = 1;
+			if ((r = fringe_decoder_init(&dec_c, &cfg)) < 0) {
+				fprintf(stderr, "init (colour stage): %s\n", fringe_strerror(r));
+				return 1;
+			}
+			ws_c = fringe_decode_workspace_size(&dec_c);
+			free(jobs[0].work);
+			jobs[0].work = malloc(ws_c);
+			jobs[0].ws = ws_c;
+			decode_once(&dec_c, &img, &out, jobs, 1);
+			for (a = 0; a < repeat; a++) {
+				double off = decode_once(&dec[npaths - 1], &img, &out, jobs, 1);
+
+				rt[a] = decode_once(&dec_c, &img, &out, jobs, 1) / off;
+			}
+			ratio = median(rt, repeat);
+			if (!json)
+				printf("%4ux%-5u   1 colour stage on / off: %.3f\n", W, H, ratio);
+			rl += (size_t)snprintf(results + rl, sizeof(results) - rl,
+					       ",{\"width\":%u,\"height\":%u,\"threads\":1,\"colour_ratio\":%.3f}", W, H, ratio);
+			free(rt);
+		}
 		for (i = 0; i < 64; i++)
 			free(jobs[i].work);
 		free(out.phase_q16);

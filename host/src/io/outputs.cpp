@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "io/atomic_file.hpp"
+#include "io/image_file.hpp"
 
 namespace fringe {
 
@@ -19,7 +20,7 @@ const char *output_options_help()
 {
 	return "Output options:\n"
 	       "  --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff,\n"
-	       "                    mask, preview, report, phase, all, none (default\n"
+	       "                    mask, preview, report, phase, albedo, all, none (default\n"
 	       "                    ply,png16,tiff,mask,preview)\n"
 	       "  --profile SPECS   cross sections: row:Y, col:X, line:X0,Y0,X1,Y1 (px); several\n"
 	       "                    separated by ';' or spaces\n"
@@ -31,7 +32,7 @@ const char *output_options_help()
 	       "Files: height.png (height_mm = offset_mm + value * scale_mm, 0 invalid, both in tEXt),\n"
 	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, preview.png,\n"
 	       "  profile_<name>.csv/.png, report.png, phase.tiff (float projector coding position, px,\n"
-	       "  NaN invalid)\n";
+	       "  NaN invalid), albedo.png (the surface colour, fringes removed)\n";
 }
 
 static bool parse_num(const std::string &t, double &v)
@@ -67,7 +68,7 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 		std::vector<std::string> items = split(it->second, ",");
 		if (items.empty())
 			return {Error::Usage, "--outputs needs a list (for example ply,png16,preview)"};
-		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.phase = false;
+		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.phase = o.albedo = false;
 		o.ply_opt = PlyOptions();
 		for (const std::string &i : items) {
 			if (i == "ply") {
@@ -90,14 +91,16 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 				o.report = true;
 			} else if (i == "phase") {
 				o.phase = true;
+			} else if (i == "albedo") {
+				o.albedo = true;
 			} else if (i == "all") {
-				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = true;
+				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.albedo = true;
 			} else if (i == "none") {
 				// nothing (profiles only, for example)
 			} else {
 				return {Error::Usage, "--outputs: unknown output '" + i +
 							      "' (known: ply, ply-ascii, organised, quality, png16, tiff, "
-							      "mask, preview, report, phase, all, none)"};
+							      "mask, preview, report, phase, albedo, all, none)"};
 			}
 		}
 	}
@@ -191,9 +194,10 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 		done(d + "/mask.png");
 	}
 	if (opt.ply) {
-		// Colour: the result's plane, else estimated from the frame, else
-		// the frame itself (no fringes to estimate from), else none.
-		cv::Mat colour = r.colour;
+		// Colour: the result's plane, else the decoder's colour stage, else
+		// estimated from the frame, else the frame itself (no fringes to
+		// estimate from), else none.
+		cv::Mat colour = r.colour.empty() ? r.decode.surface : r.colour;
 		if (colour.empty() && !r.frame.empty() && r.frame.type() == CV_8UC3 &&
 		    r.frame.size() == r.points.size()) {
 			if (!estimate_colour(r.frame, r.decode, opt.colour, colour))
@@ -205,6 +209,11 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 		if (!(s = write_ply(d + "/cloud.ply", r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices)))
 			return s;
 		done(d + "/cloud.ply");
+	}
+	if (opt.albedo && !r.decode.surface.empty()) { // only with the colour stage (a calibration with the mixing)
+		if (!(s = write_image(d + "/albedo.png", r.decode.surface)))
+			return s;
+		done(d + "/albedo.png");
 	}
 	if (opt.preview) {
 		height_range(r.height_mm, opt.preview_opt, sum.preview_lo, sum.preview_hi);

@@ -44,6 +44,7 @@ struct OutputOptions {
 	bool ply = true, height_png = true, height_tiff = true, mask = true, preview = true;
 	bool report = false;
 	bool phase = false;       // phase.tiff
+	bool albedo = false;      // albedo.png: the decoder's surface colour estimate
 	PlyOptions ply_opt;       // ascii, organised, quality
 	HeightPngOptions png;
 	PreviewOptions preview_opt;

@@ -25,6 +25,7 @@
 #define FRINGE_DECODE_H
 
 #include <stdbool.h>
+#include "fringe/colour.h"
 #include "fringe/common.h"
 #include "fringe/hsv.h"
 #include "fringe/pattern.h"
@@ -84,6 +85,7 @@ struct fringe_decode_config {
 					     linearly interpolated; borrowed */
 	uint32_t simd;          /* enum fringe_simd: the per-pixel path (default AUTO, the best this CPU
 				   has); the host's FRINGE_SIMD=c sets FRINGE_SIMD_C */
+	struct fringe_colour_config colour; /* surface colour stage (fringe/colour.h); off by default */
 };
 
 #define FRINGE_EDGE_GUARD_OFF 0xFF
@@ -134,6 +136,9 @@ struct fringe_decode_out {
 	uint16_t *wrapped_turn16;  /* wrapped phase phi */
 	uint16_t *order;           /* fringe order K, FRINGE_ORDER_UNKNOWN where undecoded */
 	struct fringe_decode_stats *stats; /* optional, added to (see above); not touched in grey mode */
+	uint8_t *surface_rgb;      /* 3 bytes (R, G, B) per pixel: the surface colour estimate of the
+				      colour stage (fringe/colour.h), DN under white light of the
+				      pattern's peak; written only when the stage is on */
 };
 
 /* Filter taps at most (the kernel covers +- 3 sigma). */
@@ -153,6 +158,7 @@ struct fringe_decoder {
 	uint16_t window_pos[FRINGE_MAX_WINDOWS]; /* window code (base-k number) -> fringe index, or 0xFFFF */
 	uint8_t hue_code[FRINGE_HUE_BINS];     /* hue >> 6 -> the code of every hue in the bin, or 0xFE
 						  where a class boundary crosses it (classified exactly) */
+	struct fringe_colour_stage colour;     /* the colour stage, resolved */
 };
 
 /* Validates cfg and prepares dec; dec->cfg then holds cfg with every
