@@ -3,6 +3,7 @@
 // colour, preview, profiles, report, write_outputs and its option strings,
 // and clean failures (Error::Output, no file left) on unwritable folders and
 // on a full file system (RLIMIT_FSIZE).
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -719,16 +720,22 @@ START_TEST(write_outputs_full_set)
 	std::vector<std::string> written;
 	OutputSummary sum;
 	ck_assert(write_outputs(r, o, d, &written, &sum).is_ok());
-	const char *names[] = {"height.png", "height.tiff", "mask.png", "cloud.ply", "preview.png",
-			       "profile_row10.csv", "profile_row10.png", "profile_line_0_0_95_63.csv",
-			       "profile_line_0_0_95_63.png", "report.png"};
-	ck_assert_uint_eq(written.size(), 10);
-	for (size_t i = 0; i < 10; i++) {
+	// By name, then the manifest written last.
+	const char *names[] = {"cloud.ply", "height.png", "height.tiff", "mask.png", "preview.png",
+			       "profile_line_0_0_95_63.csv", "profile_line_0_0_95_63.png", "profile_row10.csv",
+			       "profile_row10.png", "report.png", "summary.json"};
+	ck_assert_uint_eq(written.size(), 11);
+	for (size_t i = 0; i < 11; i++) {
 		const std::string want = d + "/" + names[i];
 		ck_assert_str_eq(written[i].c_str(), want.c_str());
 		ck_assert(exists(written[i]));
 	}
-	ck_assert_uint_eq(list_dir(d).size(), 10); // no temporary files left
+	ck_assert_uint_eq(list_dir(d).size(), 11); // no temporary files left
+	ck_assert_uint_eq(list_dir(d + "/..").size(), 1); // nor beside the folder
+	const std::string man = slurp(d + "/summary.json");
+	ck_assert_msg(man.find("\"format\":\"fringe-result\"") == 1 && man.find("\"frame\":\"synthetic\"") != std::string::npos &&
+			      man.find("{\"name\":\"cloud.ply\",\"bytes\":") != std::string::npos,
+		      "%s", man.c_str());
 	ck_assert(sum.ply_colour);
 	ck_assert_uint_eq(sum.vertices, static_cast<size_t>(cv::countNonZero(r.height_mm == r.height_mm)));
 	std::string props;
@@ -809,9 +816,75 @@ START_TEST(writers_fail_cleanly_when_full)
 	std::string all;
 	for (const std::string &f : left)
 		all += f + " ";
-	ck_assert_msg(left.size() == 2, "left behind: %s", all.c_str()); // cloud.ply (old) and out/
+	ck_assert_msg(left.size() == 1, "left behind: %s", all.c_str()); // cloud.ply (old); out/ not published
 	ck_assert(slurp(d + "/cloud.ply") == "old");
-	ck_assert_uint_eq(list_dir(d + "/out").size(), 0);
+	rm_rf(d);
+}
+END_TEST
+
+// A result folder is replaced as a whole, never mixed; what is not ours is
+// refused and left alone; a symlink planted under an output name is
+// replaced, not followed; temporary names of dead processes are removed.
+START_TEST(result_dir_as_a_unit)
+{
+	ScanResult r = synthetic(64, 48);
+	std::string d = tmpdir(), t = d + "/res";
+	OutputOptions all, tiff;
+	ck_assert(parse_output_options({{"outputs", "all"}}, all).is_ok());
+	ck_assert(parse_output_options({{"outputs", "tiff"}}, tiff).is_ok());
+	ck_assert(write_outputs(r, all, t, nullptr).is_ok());
+	ck_assert_uint_eq(list_dir(t).size(), 7);
+	ck_assert(write_outputs(r, tiff, t, nullptr).is_ok()); // the new set only
+	std::vector<std::string> now = list_dir(t);
+	std::sort(now.begin(), now.end());
+	ck_assert_uint_eq(now.size(), 2);
+	ck_assert_str_eq(now[0].c_str(), "height.tiff");
+	ck_assert_str_eq(now[1].c_str(), "summary.json");
+	ck_assert_uint_eq(list_dir(d).size(), 1); // the old set and the private folder are gone
+	// A failing run (a plane missing) leaves the previous set as it was.
+	ScanResult nh = r;
+	nh.height_mm.release();
+	ck_assert(write_outputs(nh, all, t, nullptr).code() == Error::BadInput);
+	ck_assert_uint_eq(list_dir(t).size(), 2);
+	// An unpublished ResultDir leaves nothing.
+	{
+		ResultDir rd;
+		ck_assert(rd.open(d + "/never").is_ok());
+		ck_assert(write_atomic_bytes(rd.path("a.txt"), "a").is_ok());
+		ck_assert_uint_eq(list_dir(d).size(), 2);
+	}
+	ck_assert_uint_eq(list_dir(d).size(), 1);
+	// A folder of other files, a symlink, a file: refused, untouched.
+	ck_assert_int_eq(mkdir((d + "/mine").c_str(), 0755), 0);
+	ck_assert(write_atomic_bytes(d + "/mine/notes.txt", "mine").is_ok());
+	Status s = write_outputs(r, tiff, d + "/mine", nullptr);
+	ck_assert_msg(s.code() == Error::Output && s.message().find("not a fringe result") != std::string::npos, "%s",
+		      s.message().c_str());
+	ck_assert_uint_eq(list_dir(d + "/mine").size(), 1);
+	ck_assert_int_eq(symlink((d + "/mine").c_str(), (d + "/link").c_str()), 0);
+	s = write_outputs(r, tiff, d + "/link", nullptr);
+	ck_assert_msg(s.code() == Error::Output && s.message().find("symbolic link") != std::string::npos, "%s",
+		      s.message().c_str());
+	ck_assert(write_outputs(r, tiff, d + "/mine/notes.txt", nullptr).code() == Error::Output);
+	ck_assert(slurp(d + "/mine/notes.txt") == "mine");
+	// A symlink planted under an output file name is replaced, its target untouched.
+	ck_assert_int_eq(symlink((d + "/mine/notes.txt").c_str(), (d + "/planted.txt").c_str()), 0);
+	ck_assert(write_atomic_bytes(d + "/planted.txt", "new").is_ok());
+	ck_assert(slurp(d + "/mine/notes.txt") == "mine");
+	struct stat st;
+	ck_assert_int_eq(lstat((d + "/planted.txt").c_str(), &st), 0);
+	ck_assert(S_ISREG(st.st_mode));
+	// Leftovers of a dead process (pid 4194301 is not running): removed by
+	// the next result written beside them; a live process's are kept.
+	ck_assert_int_eq(mkdir((d + "/.res.tmp-4194301-0123ab").c_str(), 0700), 0);
+	ck_assert(write_atomic_bytes(d + "/.res.tmp-4194301-0123ab/height.png", "x").is_ok());
+	ck_assert(write_atomic_bytes(d + "/.cloud.tmp4194302.ply", "x").is_ok());
+	const std::string live = d + "/.other.tmp-" + std::to_string(getppid()) + "-00ff";
+	ck_assert(write_atomic_bytes(live, "x").is_ok());
+	ck_assert(write_outputs(r, tiff, t, nullptr).is_ok());
+	ck_assert(!exists(d + "/.res.tmp-4194301-0123ab"));
+	ck_assert(!exists(d + "/.cloud.tmp4194302.ply"));
+	ck_assert(exists(live));
 	rm_rf(d);
 }
 END_TEST
@@ -844,6 +917,7 @@ static Suite *outputs_suite()
 	tcase_add_test(out, output_options_parse);
 	tcase_add_test(out, write_outputs_full_set);
 	tcase_add_test(out, writers_fail_cleanly_on_bad_folder);
+	tcase_add_test(out, result_dir_as_a_unit);
 	tcase_add_test(out, writers_fail_cleanly_when_full);
 	suite_add_tcase(s, out);
 	return s;

@@ -29,10 +29,12 @@ log "calibrate: reference plane, planes at 10, 20, 30, 40 mm; verify on the 25 m
 rows=()
 for sc in $scenes; do
 	log "scan: $sc"
-	mkdir -p "$out/$sc"
+	# (A result folder is replaced as a whole; one of an older demo, without
+	# the summary.json manifest, would be refused.)
+	[ -f "$out/$sc/summary.json" ] && ! grep -q '"format":"fringe-result"' "$out/$sc/summary.json" && rm -rf "$out/$sc"
 	"$fringe" scan --board sim --scene $S/$sc.yaml --calib "$out/calib.yaml" --out "$out/$sc" \
-		--outputs all --profile "row:480;col:640" --eval --json > "$out/$sc/summary.json"
-	rows+=("$(grep -o '"accuracy":{[^}]*}' "$out/$sc/summary.json" | sed 's/^"accuracy"://')")
+		--outputs all --profile "row:480;col:640" --eval --json > "$out/$sc.json"
+	rows+=("$(grep -o '"accuracy":{[^}]*}' "$out/$sc.json" | sed 's/^"accuracy"://')")
 done
 {
 	printf '['
@@ -52,5 +54,5 @@ for r in "${rows[@]}"; do
 		"$(awk "BEGIN{print 100*$(field "$r" gross_rate)}")"
 done
 printf '\nresults in %s: calib.yaml, compensation/ (pattern, phase_error.png), and per scene\n' "$out"
-printf 'height.png, height.tiff, mask.png, cloud.ply, preview.png, profile_*.csv/png, report.png;\n'
-printf 'accuracy.json holds the table above.\n'
+printf 'height.png, height.tiff, mask.png, cloud.ply, preview.png, profile_*.csv/png, report.png and the\n'
+printf 'summary.json manifest; <scene>.json is the scan'"'"'s summary, accuracy.json holds the table above.\n'

@@ -2,8 +2,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <dirent.h>
+#include <map>
 #include <sys/stat.h>
 
+#include "core/interrupt.hpp"
 #include "io/image_file.hpp"
 #include "result_common.hpp"
 
@@ -15,8 +17,10 @@ std::string usage()
 	return std::string("usage: fringe decode --calib FILE --out DIR FRAME|FOLDER...\n\n"
 			   "Decodes recorded camera frames (PNG, TIFF, PPM, JPEG; 8-bit colour, the\n"
 			   "calibration's camera size) into heights, a point cloud and pictures. One frame\n"
-			   "writes into DIR; several write into DIR/<frame name>/. A frame that cannot be\n"
-			   "read or decoded is reported and skipped with --keep-going, else it stops the run.\n\n"
+			   "writes into DIR; several write into DIR/<frame name>/ (a name that several\n"
+			   "frames share gets _2, _3, ..., reported), each replaced as a whole. A frame\n"
+			   "that cannot be read or decoded is reported and skipped with --keep-going, else\n"
+			   "it stops the run.\n\n"
 			   "options:\n"
 			   "  --calib FILE             calibration file (fringe calibrate)\n"
 			   "  --out DIR                output folder (created if missing)\n"
@@ -62,10 +66,42 @@ Status collect(const std::vector<std::string> &args, std::vector<std::string> &f
 	return Status::ok();
 }
 
+// The result folder name of a frame: its file name without the extension,
+// leading dots made '_' (a frame "...png" must not name "..", the parent).
 std::string stem(const std::string &path)
 {
 	std::string b = path.substr(path.rfind('/') + 1);
-	return b.substr(0, b.rfind('.'));
+	b = b.substr(0, b.rfind('.'));
+	for (size_t i = 0; i < b.size() && b[i] == '.'; i++)
+		b[i] = '_';
+	return b.empty() ? std::string("frame") : b;
+}
+
+// One distinct result folder name per frame: a name shared by several frames
+// (a/frame.png and b/frame.png, scan1.png and scan1.tiff) gets _2, _3, ...
+// in the order given, each reported.
+std::vector<std::string> result_names(const Args &a, const std::vector<std::string> &frames)
+{
+	std::vector<std::string> names;
+	std::map<std::string, int> used;
+	for (const std::string &f : frames)
+		used[stem(f)]++;
+	std::map<std::string, int> seen;
+	for (const std::string &f : frames) {
+		std::string n = stem(f);
+		if (++seen[n] > 1) {
+			std::string m;
+			for (int k = seen[n]; used.count(m = n + "_" + std::to_string(k)); k++) {
+			}
+			used[m] = 1;
+			if (!a.quiet)
+				std::fprintf(stderr, "decode: %s shares the name '%s' with an earlier frame: its results go to %s/%s\n",
+					     f.c_str(), n.c_str(), a.str("out").c_str(), m.c_str());
+			n = m;
+		}
+		names.push_back(n);
+	}
+	return names;
 }
 
 Status run(const Args &a)
@@ -88,13 +124,16 @@ Status run(const Args &a)
 	if (!(s = load_calibrated(a, 0, 0, c)))
 		return s;
 
+	const std::vector<std::string> names = result_names(a, frames);
 	Json j;
 	j.begin_object().str("calib", a.str("calib")).begin_array("frames");
 	Status last = Status::ok();
 	long ok = 0;
 	for (size_t i = 0; i < frames.size(); i++) {
 		const std::string &f = frames[i];
-		std::string dir = frames.size() == 1 ? a.str("out") : a.str("out") + "/" + stem(f);
+		std::string dir = frames.size() == 1 ? a.str("out") : a.str("out") + "/" + names[i];
+		if (!(s = check_stop("before the next frame")))
+			break;
 		ScanResult r;
 		r.source = f;
 		std::vector<std::string> written;
@@ -118,7 +157,7 @@ Status run(const Args &a)
 			last = s;
 		}
 		j.end_object();
-		if (!s && !a.has("keep-going"))
+		if (!s && (!a.has("keep-going") || s.code() == Error::Interrupted))
 			break;
 	}
 	if (frames.size() > 1 && !a.quiet)

@@ -8,6 +8,7 @@
 #include "cli.hpp"
 #include "core/json.hpp"
 #include "core/metrics.hpp"
+#include "io/image_file.hpp"
 
 namespace fringe::cli {
 namespace {
@@ -35,9 +36,10 @@ example:
 
 Status read_float(const std::string &path, cv::Mat &out)
 {
-	cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-	if (m.empty())
-		return {Error::NotFound, "cannot read " + path};
+	cv::Mat m;
+	Status s = read_image_file(path, cv::IMREAD_UNCHANGED, m);
+	if (!s)
+		return s;
 	if (m.type() != CV_32FC1)
 		return {Error::BadInput, path + ": expected a one-channel 32-bit float image (heights in mm)"};
 	out = m;
@@ -46,9 +48,10 @@ Status read_float(const std::string &path, cv::Mat &out)
 
 Status read_mask(const std::string &path, cv::Mat &out)
 {
-	cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
-	if (m.empty())
-		return {Error::NotFound, "cannot read " + path};
+	cv::Mat m;
+	Status s = read_image_file(path, cv::IMREAD_GRAYSCALE, m);
+	if (!s)
+		return s;
 	out = m;
 	return Status::ok();
 }

@@ -9,6 +9,7 @@
 #include "cli.hpp"
 #include "core/json.hpp"
 #include "io/atomic_file.hpp"
+#include "io/image_file.hpp"
 #include "io/pattern_file.hpp"
 
 namespace fringe::cli {
@@ -78,9 +79,7 @@ Status run(const Args &a)
 	cv::Mat rgb(int(img.height), int(img.width), CV_8UC3, img.rgb.data()), bgr;
 	cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
 	std::string png = dir + "/pattern.png", yaml = dir + "/pattern.yaml";
-	s = write_atomic(png, [&](const std::string &tmp) -> Status {
-		return cv::imwrite(tmp, bgr) ? Status::ok() : Status(Error::Output, "cannot write " + tmp);
-	});
+	s = write_image(png, bgr);
 	if (!s || !(s = save_pattern(yaml, *pat)))
 		return s;
 	if (a.json) {

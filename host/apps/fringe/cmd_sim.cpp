@@ -10,6 +10,7 @@
 #include "cli.hpp"
 #include "core/json.hpp"
 #include "io/atomic_file.hpp"
+#include "io/image_file.hpp"
 #include "platform/sim/render.hpp"
 
 namespace fringe::cli {
@@ -43,19 +44,6 @@ example:
   fringe sim --scene platform/sim/scenes/cuboid_beam.yaml --pattern out/pat/pattern.png --out out/cuboid
 )";
 
-Status write_image(const std::string &path, const cv::Mat &m)
-{
-	return write_atomic(path, [&](const std::string &tmp) -> Status {
-		bool ok = false;
-		try {
-			ok = cv::imwrite(tmp, m);
-		} catch (const cv::Exception &e) {
-			return {Error::Output, "cannot write " + tmp + ": " + e.msg};
-		}
-		return ok ? Status::ok() : Status(Error::Output, "cannot write " + tmp);
-	});
-}
-
 Status run(const Args &a)
 {
 	Status s = a.only({"scene", "pattern", "out", "seed", "crop", "threads"});
@@ -72,9 +60,9 @@ Status run(const Args &a)
 		return s;
 	if (threads > 0)
 		sc.render.threads = static_cast<unsigned>(threads);
-	cv::Mat bgr = cv::imread(a.str("pattern"), cv::IMREAD_COLOR);
-	if (bgr.empty())
-		return {Error::NotFound, "cannot read pattern image " + a.str("pattern")};
+	cv::Mat bgr;
+	if (!(s = read_image_file(a.str("pattern"), cv::IMREAD_COLOR, bgr)))
+		return s.context("pattern image");
 	RgbImage pat;
 	pat.width = static_cast<uint32_t>(bgr.cols);
 	pat.height = static_cast<uint32_t>(bgr.rows);

@@ -1,23 +1,19 @@
 // fringe stream: continuous capture and decode on a head, with frame rate,
 // latency and dropped-frame counts; writes every Nth result or the latest.
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <vector>
 
 #include "boards.hpp"
+#include "core/interrupt.hpp"
 #include "result_common.hpp"
 #include "session/decode_fn.hpp"
 #include "session/scan_session.hpp"
 
 namespace fringe::cli {
 namespace {
-
-std::atomic<bool> g_stop{false}; // set by SIGINT/SIGTERM: the stream ends after the current frame
-void on_signal(int) { g_stop = true; }
 
 std::string usage()
 {
@@ -67,14 +63,16 @@ Status run(const Args &a)
 	if (!(s = open_calibrated_head(a, board, c, so)))
 		return s;
 	so.count = unsigned(frames);
-	g_stop = false;
-	so.stop = [] { return g_stop.load(); };
-	std::signal(SIGINT, on_signal);
-	std::signal(SIGTERM, on_signal);
+	so.stop = [] { return stop_signal() != 0; }; // SIGINT/SIGTERM: the stream ends after the current frame
 
-	long n = 0, no_fringes = 0, written_sets = 0;
+	long n = 0, no_fringes = 0, written_sets = 0, png_clipped = 0;
 	unsigned long dropped = 0, stale = 0; // totals over the stream (ScanStats counts per frame)
+	// The latency median over the last kLatencyWindow frames (bounded memory
+	// for a stream that runs for days).
+	constexpr size_t kLatencyWindow = 4096;
 	std::vector<double> latency_ms;
+	size_t latency_next = 0;
+	double latency_last = 0;
 	const int64_t t0 = now_ns();
 	auto on_result = [&](const ScanResult &res, const ScanStats &st) -> Status {
 		n++;
@@ -84,8 +82,12 @@ Status run(const Args &a)
 		std::string dir;
 		if (!out.empty() && (latest || (n - 1) % every == 0))
 			dir = latest ? out + "/latest" : out + "/frame_" + std::to_string(r.sequence);
-		Status fs = finish_result(c, r, oo, dir, nullptr, nullptr);
-		if (fs.code() == Error::NoFringes) {
+		OutputSummary sum;
+		Status fs = finish_result(c, r, oo, dir, nullptr, &sum);
+		png_clipped += sum.png.clipped;
+		if (fs.code() == Error::Interrupted) {
+			return Status::ok(); // this result discarded; the stream ends at the stop check
+		} else if (fs.code() == Error::NoFringes) {
 			no_fringes++; // reported, not fatal: the next frame may be fine
 		} else if (!fs) {
 			return fs;
@@ -93,18 +95,20 @@ Status run(const Args &a)
 			written_sets++;
 		}
 		const int64_t t = now_ns();
-		latency_ms.push_back((t - r.timestamp_ns) / 1e6);
+		latency_last = (t - r.timestamp_ns) / 1e6;
+		if (latency_ms.size() < kLatencyWindow)
+			latency_ms.push_back(latency_last);
+		else
+			latency_ms[latency_next++ % kLatencyWindow] = latency_last;
 		double secs = (t - t0) / 1e9;
 		char line[200];
 		std::snprintf(line, sizeof line, "stream: frame %ld  %.1f fps  latency %.0f ms  dropped %u  stale %u%s", n,
-			      n / std::max(secs, 1e-9), latency_ms.back(), st.dropped, st.stale,
+			      n / std::max(secs, 1e-9), latency_last, st.dropped, st.stale,
 			      fs.code() == Error::NoFringes ? "  (no fringes)" : "");
 		progress(a, line);
 		return Status::ok();
 	};
 	s = run_stream(board.head, so, decode_with(c.decoder, false), on_result);
-	std::signal(SIGINT, SIG_DFL);
-	std::signal(SIGTERM, SIG_DFL);
 	if (!a.quiet)
 		std::fprintf(stderr, "\n");
 	double secs = (now_ns() - t0) / 1e9;
@@ -115,7 +119,7 @@ Status run(const Args &a)
 	j.begin_object().str("board", board.name).integer("frames", n).num("seconds", secs);
 	j.num("fps", n / std::max(secs, 1e-9)).num("latency_median_ms", med);
 	j.integer("dropped", long(dropped)).integer("stale", long(stale)).integer("no_fringes", no_fringes);
-	j.integer("written", written_sets).boolean("ok", s.is_ok()).end_object();
+	j.integer("written", written_sets).integer("png_clipped", png_clipped).boolean("ok", s.is_ok()).end_object();
 	if (a.json)
 		std::printf("%s\n", j.text().c_str());
 	char line[200];

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "core/interrupt.hpp"
 #include "fringe/fringe.h"
 
 using namespace fringe;
@@ -57,11 +58,24 @@ int main(int argc, char **argv)
 			std::cout << c.usage;
 			return 0;
 		}
+		// SIGINT/SIGTERM: a command that writes files stops at its next
+		// safe point, its unfinished result is removed, and the exit code
+		// is 128 + the signal. The others keep the default (end at once).
+		static const std::string writers[] = {"decode", "scan", "stream", "calibrate", "compensate", "sim",
+						      "pattern", "profile"};
+		if (std::find(std::begin(writers), std::end(writers), args.command) != std::end(writers))
+			install_stop_handlers();
 		try {
 			s = c.run(args);
 		} catch (const std::exception &e) {
 			std::cerr << "fringe " << c.name << ": internal error: " << e.what() << "\n";
 			return int(Error::Internal);
+		}
+		if (stop_signal()) {
+			std::cerr << "fringe " << c.name << ": stopped by " << (stop_signal() == SIGTERM ? "SIGTERM" : "SIGINT")
+				  << (s.code() == Error::Interrupted ? " (" + s.message() + ")" : std::string())
+				  << ": results published before it are complete, the unfinished one was removed\n";
+			return 128 + stop_signal();
 		}
 		if (!s) {
 			std::cerr << "fringe " << c.name << ": error: " << s.message() << "\n";

@@ -75,7 +75,16 @@ Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &op
 		s = calib::apply(*c.cal, r);
 	if (!s || dir.empty())
 		return s;
-	return write_outputs(r, opt, dir, written, summary);
+	OutputSummary sum;
+	s = write_outputs(r, opt, dir, written, &sum);
+	if (s && sum.png.clipped > 0) // a loss is never silent
+		std::fprintf(stderr, "\n%s: height.png: %ld valid heights outside its range %g .. %g mm written as 0 "
+				     "(invalid); height.tiff and cloud.ply keep them (--png-strict refuses)\n",
+			     dir.c_str(), sum.png.clipped, sum.png.offset_mm + sum.png.scale_mm,
+			     sum.png.offset_mm + 65535 * sum.png.scale_mm);
+	if (summary)
+		*summary = sum;
+	return s;
 }
 
 void result_json(Json &j, const ScanResult &r, const OutputSummary &sum)
@@ -83,6 +92,7 @@ void result_json(Json &j, const ScanResult &r, const OutputSummary &sum)
 	const fringe_decode_stats &st = r.decode.stats;
 
 	j.integer("valid_pixels", r.decode.valid).integer("points", long(sum.vertices));
+	j.integer("png_clipped", sum.png.clipped);
 	j.num("anchored", st.proven ? double(st.anchored) / double(st.proven) : 0.0);
 }
 

@@ -15,6 +15,7 @@ const char *error_name(Error e)
 	case Error::Timeout: return "timeout";
 	case Error::Permission: return "permission";
 	case Error::Output: return "output";
+	case Error::Interrupted: return "interrupted";
 	case Error::Internal: return "internal";
 	}
 	return "unknown";

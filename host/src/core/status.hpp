@@ -21,6 +21,7 @@ enum class Error : int {
 	Timeout = 8,      // a device wait that timed out
 	Permission = 9,   // no permission to open a file or device
 	Output = 10,      // an output file that could not be written
+	Interrupted = 130, // stopped by SIGINT or SIGTERM (main exits 128 + the signal)
 	Internal = 70,    // a bug
 };
 

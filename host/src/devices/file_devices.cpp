@@ -11,7 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "io/atomic_file.hpp"
+#include "io/image_file.hpp"
 
 namespace fringe {
 
@@ -78,9 +78,10 @@ Status FileCamera::start(const CameraConfig &cfg)
 		return {Error::NotFound, "camera: no image files to play"};
 	fmt_ = cfg.format;
 	for (const std::string &f : files_) {
-		cv::Mat m = cv::imread(f, cv::IMREAD_COLOR); // BGR
-		if (m.empty())
-			return {Error::BadInput, "camera: cannot read image " + f};
+		cv::Mat m;
+		Status rs = read_image_file(f, cv::IMREAD_COLOR, m); // BGR
+		if (!rs)
+			return rs.context("camera");
 		if (frames_.empty()) {
 			w_ = uint32_t(m.cols);
 			h_ = uint32_t(m.rows);
@@ -146,11 +147,9 @@ Status ImageDisplay::show(const RgbImage &img, int, int64_t &shown_ns)
 		return {Error::BadInput, "display: empty or short pattern image"};
 	cv::Mat rgb(int(img.height), int(img.width), CV_8UC3, const_cast<uint8_t *>(img.rgb.data())), bgr;
 	cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-	Status s = write_atomic(path_, [&](const std::string &tmp) -> Status {
-		return cv::imwrite(tmp, bgr) ? Status::ok() : Status(Error::Output, "display: cannot write " + tmp);
-	});
+	Status s = write_image(path_, bgr);
 	if (!s)
-		return s;
+		return s.context("display");
 	shown_++;
 	shown_ns = monotonic_ns();
 	return Status::ok();

@@ -182,6 +182,14 @@ Status encode_height_png(const cv::Mat &height_mm, const HeightPngOptions &opt, 
 			o[x] = static_cast<uint16_t>(q);
 		}
 	}
+	if (clipped > 0 && opt.strict) {
+		char m[200];
+		std::snprintf(m, sizeof m,
+			      "%ld valid heights lie outside height.png's range %g .. %g mm (scale %g, offset %g); "
+			      "refused by --png-strict",
+			      clipped, offset + scale, offset + 65535 * scale, scale, offset);
+		return {Error::Usage, m};
+	}
 	std::vector<uint8_t> buf;
 	bool ok = false;
 	try {
@@ -218,7 +226,7 @@ Status write_height_png(const std::string &path, const cv::Mat &height_mm, const
 	if (!s)
 		return s.context(path);
 	s = write_atomic_bytes(path, png);
-	if (!s && s.code() != Error::Output)
+	if (!s && s.code() != Error::Output && s.code() != Error::Interrupted)
 		s = Status(Error::Output, s.message());
 	return s;
 }

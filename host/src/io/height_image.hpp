@@ -36,6 +36,7 @@ namespace fringe {
 struct HeightPngOptions {
 	double scale_mm = 0;     // 0 = automatic (see above)
 	double offset_mm = NAN;  // NaN = automatic
+	bool strict = false;     // heights outside the range: Error::Usage instead of 0 (clipped)
 };
 
 struct HeightPngInfo {

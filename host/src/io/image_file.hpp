@@ -9,14 +9,26 @@
 
 namespace fringe {
 
-// Writes img with cv::imwrite (format from path's extension) through
-// write_atomic, turning OpenCV's failures (false or an exception) into
-// Error::Output; a failure leaves no file.
+// Encodes img in memory with cv::imencode (format from path's extension) and
+// writes it with write_atomic_bytes; OpenCV's failures (false or an
+// exception) are Error::Output. A failure leaves no file.
 Status write_image(const std::string &path, const cv::Mat &img);
 
-// Reads a whole file. Error::NotFound if it does not exist, Error::BadInput
-// if it cannot be read.
-Status read_file_bytes(const std::string &path, std::string &bytes);
+// Largest input file the readers take (frames, height images, profiles'
+// heights): 512 MiB, above any 64 Mpx 8-bit frame.
+constexpr size_t kMaxInputFileBytes = size_t(512) << 20;
+
+// Reads a whole regular file of at most max_bytes. Error::NotFound if it does
+// not exist, Error::Permission, Error::BadInput if it is not a regular file
+// (a FIFO would block, a device like /dev/zero would never end: refused
+// without reading), larger than max_bytes ("N bytes is too large for this
+// file") or cannot be read.
+Status read_file_bytes(const std::string &path, std::string &bytes, size_t max_bytes = kMaxInputFileBytes);
+
+// Reads an image file of any type through read_file_bytes and the header
+// size check (image_header.hpp), decoded with cv::imdecode(flags).
+// Error::NotFound, Error::BadInput naming the problem.
+Status read_image_file(const std::string &path, int flags, cv::Mat &img);
 
 } // namespace fringe
 

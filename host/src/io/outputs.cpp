@@ -10,7 +10,7 @@ namespace fringe {
 const std::vector<std::string> &output_option_keys()
 {
 	static const std::vector<std::string> keys = {"outputs", "profile", "png-scale", "png-offset", "range", "ascii",
-						      "organised"};
+						      "organised", "png-strict"};
 	return keys;
 }
 
@@ -23,6 +23,8 @@ const char *output_options_help()
 	       "                    separated by ';' or spaces\n"
 	       "  --png-scale MM    height.png step in mm (default automatic: 1, 2 or 5 x 10^k)\n"
 	       "  --png-offset MM   height.png offset in mm (default automatic)\n"
+	       "  --png-strict      refuse (exit 2, nothing written) when heights fall outside\n"
+	       "                    height.png's range, instead of writing them as 0 (counted)\n"
 	       "  --range LO:HI     preview colour range in mm (default 0.5 to 99.5 percentile)\n"
 	       "  --ascii           cloud.ply in ASCII (same as ply-ascii in --outputs)\n"
 	       "  --organised       cloud.ply organised: every pixel, NaN where invalid\n"
@@ -117,6 +119,8 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 	it = opts.find("png-scale");
 	if (it != opts.end() && (!parse_num(it->second, o.png.scale_mm) || !(o.png.scale_mm > 0)))
 		return {Error::Usage, "--png-scale: '" + it->second + "' is not a positive number of mm"};
+	if (opts.count("png-strict"))
+		o.png.strict = true;
 	it = opts.find("png-offset");
 	if (it != opts.end() && !parse_num(it->second, o.png.offset_mm))
 		return {Error::Usage, "--png-offset: '" + it->second + "' is not a number of mm"};
@@ -134,37 +138,34 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 	return Status::ok();
 }
 
+uint32_t frame_crc32(const cv::Mat &frame)
+{
+	uint32_t crc = 0;
+	for (int y = 0; y < frame.rows; y++)
+		crc = crc32_bytes(frame.ptr(y), frame.cols * frame.elemSize(), crc);
+	return crc;
+}
+
 Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::string &dir,
 		     std::vector<std::string> *written, OutputSummary *summary)
 {
 	OutputSummary sum;
-	Status s = ensure_dir(dir);
-	if (!s)
-		return s;
-	const std::string d = dir.empty() ? std::string(".") : dir;
-	auto done = [&](const std::string &p) {
-		if (written)
-			written->push_back(p);
-	};
 	const bool need_height = opt.height_png || opt.height_tiff || opt.mask || opt.preview || !opt.profiles.empty();
 	if (need_height && (r.height_mm.empty() || r.height_mm.type() != CV_32FC1))
 		return {Error::BadInput, "outputs: the result has no height map (CV_32FC1) to write"};
+	// Every file goes into a private folder; publish() puts the set in place
+	// as a whole, and a failure on the way leaves the old set (or nothing).
+	ResultDir rd;
+	Status s = rd.open(dir.empty() ? std::string(".") : dir);
+	if (!s)
+		return s;
 
-	if (opt.height_png) {
-		if (!(s = write_height_png(d + "/height.png", r.height_mm, opt.png, &sum.png)))
-			return s;
-		done(d + "/height.png");
-	}
-	if (opt.height_tiff) {
-		if (!(s = write_height_tiff(d + "/height.tiff", r.height_mm)))
-			return s;
-		done(d + "/height.tiff");
-	}
-	if (opt.mask) {
-		if (!(s = write_mask_png(d + "/mask.png", r.height_mm)))
-			return s;
-		done(d + "/mask.png");
-	}
+	if (opt.height_png && !(s = write_height_png(rd.path("height.png"), r.height_mm, opt.png, &sum.png)))
+		return s;
+	if (opt.height_tiff && !(s = write_height_tiff(rd.path("height.tiff"), r.height_mm)))
+		return s;
+	if (opt.mask && !(s = write_mask_png(rd.path("mask.png"), r.height_mm)))
+		return s;
 	if (opt.ply) {
 		// Colour: the result's plane, else estimated from the frame, else
 		// the frame itself (no fringes to estimate from), else none.
@@ -177,24 +178,21 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 		if (!colour.empty() && colour.size() != r.points.size())
 			colour.release();
 		sum.ply_colour = !colour.empty();
-		if (!(s = write_ply(d + "/cloud.ply", r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices)))
+		if (!(s = write_ply(rd.path("cloud.ply"), r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices)))
 			return s;
-		done(d + "/cloud.ply");
 	}
 	if (opt.preview) {
 		height_range(r.height_mm, opt.preview_opt, sum.preview_lo, sum.preview_hi);
-		if (!(s = write_preview(d + "/preview.png", r.height_mm, opt.preview_opt)))
+		if (!(s = write_preview(rd.path("preview.png"), r.height_mm, opt.preview_opt)))
 			return s;
-		done(d + "/preview.png");
 	}
 	for (const ProfileSpec &p : opt.profiles)
-		if (!(s = write_profile(d, r.height_mm, r.points, p, written)))
+		if (!(s = write_profile(rd.dir(), r.height_mm, r.points, p, nullptr)))
 			return s;
-	if (opt.report) {
-		if (!(s = write_report(d + "/report.png", r, opt.report_opt)))
-			return s;
-		done(d + "/report.png");
-	}
+	if (opt.report && !(s = write_report(rd.path("report.png"), r, opt.report_opt)))
+		return s;
+	if (!(s = rd.publish(r.source, frame_crc32(r.frame), written)))
+		return s;
 	if (summary)
 		*summary = sum;
 	return Status::ok();

@@ -9,6 +9,9 @@
 //   profile_<name>.png
 //   report.png            stage-by-stage report (report.hpp; needs a decode with stages)
 //
+//   summary.json          the manifest, written last: frame name and CRC-32, every
+//                         file's name, size and CRC-32 (atomic_file.hpp ResultDir)
+//
 // Command-line options (values as given to the CLI, parsed by parse_output_options):
 //   --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff, mask,
 //                     preview, report, all, none (default: ply,png16,tiff,mask,preview).
@@ -67,12 +70,19 @@ const char *output_options_help();
 // on a bad value, naming the option.
 Status parse_output_options(const std::map<std::string, std::string> &opts, OutputOptions &out);
 
-// Writes the set opt asks for into dir (created if missing); appends each
-// path written to *written. Stops at the first failure (files already
-// written stay, each complete; the failing one leaves nothing).
-// Error::Output (a file or the folder cannot be written), Error::BadInput (a
-// plane missing or of the wrong type for an output asked for).
+// Writes the set opt asks for as one result folder dir (io/atomic_file.hpp
+// ResultDir: built in a private folder beside dir, summary.json last, then
+// published by one rename; parents created if missing); appends each path
+// published to *written. On any failure nothing is published: dir keeps its
+// previous set, or does not exist. Error::Output (a file or the folder
+// cannot be written, dir is not a result folder), Error::BadInput (a plane
+// missing or of the wrong type for an output asked for), Error::Usage
+// (heights outside height.png's range under --png-strict),
+// Error::Interrupted (SIGINT/SIGTERM).
 Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::string &dir,
 		     std::vector<std::string> *written, OutputSummary *summary = nullptr);
+
+// CRC-32 of a frame's pixels, row by row (the manifest's frame_crc32).
+uint32_t frame_crc32(const cv::Mat &frame);
 
 } // namespace fringe

@@ -21,11 +21,12 @@ Status save_pattern(const std::string &path, const fringe_pattern &pat)
 	int r = fringe_pattern_check(&pat);
 	if (r < 0)
 		return {Error::Internal, "save_pattern: " + std::string(fringe_strerror(r))};
-	return write_atomic(path, [&](const std::string &tmp) -> Status {
+	std::string text;
+	{
 		try {
-			cv::FileStorage fs(tmp, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+			cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
 			if (!fs.isOpened())
-				return {Error::Output, "cannot write " + tmp};
+				return {Error::Output, "cannot write " + path};
 			fs << "format" << kPatternFormat << "version" << kPatternFileVersion;
 			fs << "width" << int(pat.width) << "height" << int(pat.height);
 			fs << "orientation" << (pat.orientation == FRINGE_HORIZONTAL ? "horizontal" : "vertical");
@@ -41,12 +42,12 @@ Status save_pattern(const std::string &path, const fringe_pattern &pat)
 			for (uint32_t i = 0; i < pat.count; i++)
 				seq += char('0' + pat.seq[i]);
 			fs << "sequence" << seq;
-			fs.release();
+			text = fs.releaseAndGetString();
 		} catch (const cv::Exception &e) {
-			return {Error::Output, "cannot write " + tmp + ": " + e.what()};
+			return {Error::Output, "cannot write " + path + ": " + e.what()};
 		}
-		return Status::ok();
-	});
+	}
+	return write_atomic_bytes(path, text);
 }
 
 namespace {

@@ -138,7 +138,7 @@ Status write_ply(const std::string &path, const cv::Mat &points, const cv::Mat &
 	if (!s)
 		return s.context(path);
 	s = write_atomic_bytes(path, bytes);
-	if (!s && s.code() != Error::Output)
+	if (!s && s.code() != Error::Output && s.code() != Error::Interrupted)
 		s = Status(Error::Output, s.message());
 	return s;
 }

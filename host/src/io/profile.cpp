@@ -272,7 +272,7 @@ Status write_profile(const std::string &dir, const cv::Mat &height_mm, const cv:
 	const std::string base = (dir.empty() ? std::string(".") : dir) + "/profile_" + spec.name();
 	s = write_atomic_bytes(base + ".csv", profile_csv(p));
 	if (!s)
-		return s.code() == Error::Output ? s : Status(Error::Output, s.message());
+		return s.code() == Error::Output || s.code() == Error::Interrupted ? s : Status(Error::Output, s.message());
 	if (written)
 		written->push_back(base + ".csv");
 	char title[128];

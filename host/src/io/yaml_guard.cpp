@@ -152,15 +152,7 @@ Status check_yaml_text(const std::string &text, const std::string &what)
 
 Status read_yaml_file(const std::string &path, std::string &text, size_t max_bytes)
 {
-	struct stat st;
-	if (stat(path.c_str(), &st) != 0)
-		return {errno == ENOENT || errno == ENOTDIR ? Error::NotFound : Error::BadInput,
-			"cannot open " + path + ": " + std::strerror(errno)};
-	if (!S_ISREG(st.st_mode))
-		return {Error::BadInput, path + ": not a regular file"};
-	if (size_t(st.st_size) > max_bytes)
-		return {Error::BadInput, path + ": " + std::to_string(st.st_size) + " bytes is too large for this file"};
-	Status s = read_file_bytes(path, text);
+	Status s = read_file_bytes(path, text, max_bytes);
 	if (!s)
 		return s;
 	return check_yaml_text(text, path);
