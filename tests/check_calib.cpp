@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <sys/stat.h>
 
 #include <opencv2/core.hpp>
 
@@ -459,19 +460,35 @@ START_TEST(test_file_roundtrip_and_damage)
 		Calibration bad = cal;
 		bad.a = cal.a.clone();
 		bad.a.at<float>(10, 10) = std::numeric_limits<float>::quiet_NaN();
-		ck_assert(save(bad, dir + "/nan.yaml").is_ok());
-		expect_fail(slurp(dir + "/nan.yaml"), "non-finite");
+		std::string t;
+		ck_assert(to_text(bad, t).is_ok());
+		expect_fail(t, "non-finite");
 		Calibration bad2 = cal;
 		bad2.reference.model.p[1] = kNaN;
-		ck_assert(save(bad2, dir + "/nan2.yaml").is_ok());
-		expect_fail(slurp(dir + "/nan2.yaml"), "non-finite");
+		ck_assert(to_text(bad2, t).is_ok());
+		expect_fail(t, "non-finite");
+		// save() refuses them: nothing written.
+		Status refused = save(bad, dir + "/nan.yaml");
+		ck_assert_msg(refused.code() == Error::Calibration &&
+				      refused.message().find("not written") != std::string::npos,
+			      "%s", refused.message().c_str());
+		ck_assert(save(bad2, dir + "/nan2.yaml").code() == Error::Calibration);
+		// A NaN in a field the loader only checksums (the report).
+		Calibration bad3 = cal;
+		bad3.phase_error_percent = kNaN;
+		ck_assert(save(bad3, dir + "/nan3.yaml").code() == Error::Calibration);
+		struct stat st;
+		ck_assert(stat((dir + "/nan.yaml").c_str(), &st) != 0 && stat((dir + "/nan2.yaml").c_str(), &st) != 0 &&
+			  stat((dir + "/nan3.yaml").c_str(), &st) != 0);
 	}
 	// ... and a value out of range.
 	{
 		Calibration bad = cal;
 		bad.period_q16 = 2 * 65536;
-		ck_assert(save(bad, dir + "/range.yaml").is_ok());
-		expect_fail(slurp(dir + "/range.yaml"), "out of range");
+		std::string t;
+		ck_assert(to_text(bad, t).is_ok());
+		expect_fail(t, "out of range");
+		ck_assert(save(bad, dir + "/range.yaml").code() == Error::Calibration);
 	}
 	// Bad checksum: one number altered, the file otherwise valid.
 	{

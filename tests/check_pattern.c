@@ -228,6 +228,44 @@ START_TEST(test_pattern_render)
 }
 END_TEST
 
+/* A pattern filled by hand is checked before it is rendered: a code >= k
+ * (colors[] read out of bounds), a count beyond the sequence, period 0
+ * (division by zero). */
+START_TEST(test_pattern_render_hand_filled)
+{
+	static struct fringe_pattern good, p;
+	struct fringe_pattern_config c = {0};
+	static const uint8_t cols[3][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}};
+	static uint8_t prof[3 * 640], row[3 * 640];
+
+	c.width = 640;
+	c.height = 8;
+	c.period_q16 = FRINGE_Q16(16);
+	c.v_lo = 20;
+	c.v_hi = 230;
+	c.k = 3;
+	c.colors = cols;
+	ck_assert_int_eq(fringe_pattern_init(&good, &c), 0);
+	p = good;
+	p.seq[7] = 3; /* code >= k */
+	ck_assert_int_lt(fringe_pattern_render_row(&p, NULL, 0, row), 0);
+	ck_assert_int_lt(fringe_pattern_profile(&p, prof, 640), 0);
+	p = good;
+	p.count = 9000; /* above FRINGE_MAX_FRINGES */
+	ck_assert_int_lt(fringe_pattern_render_row(&p, NULL, 0, row), 0);
+	ck_assert_int_lt(fringe_pattern_profile(&p, prof, 640), 0);
+	p = good;
+	p.period_q16 = 0;
+	ck_assert_int_lt(fringe_pattern_render_row(&p, NULL, 0, row), 0);
+	ck_assert_int_lt(fringe_pattern_profile(&p, prof, 640), 0);
+	p = good;
+	p.k = 9;
+	ck_assert_int_lt(fringe_pattern_render_row(&p, NULL, 0, row), 0);
+	ck_assert_int_eq(fringe_pattern_render_row(&good, NULL, 0, row), 0);
+	ck_assert_int_eq(fringe_pattern_profile(&good, prof, 640), 0);
+}
+END_TEST
+
 int main(void)
 {
 	Suite *s = suite_create("pattern");
@@ -240,6 +278,7 @@ int main(void)
 	tcase_add_test(tc, test_debruijn_rejects);
 	tcase_add_test(tc, test_pattern_init_and_check);
 	tcase_add_test(tc, test_pattern_render);
+	tcase_add_test(tc, test_pattern_render_hand_filled);
 	suite_add_tcase(s, tc);
 	sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);

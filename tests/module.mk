@@ -88,7 +88,19 @@ test:
 	$(Q)$(MAKE) --no-print-directory deps
 	$(Q)$(MAKE) --no-print-directory test-run
 
-test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-readme check-fuzz-corpus $(if $(CROSS_COMPILE),,$(FRINGE_BIN))
+# The fault injector preloaded by tests/e2e/kill_at_every_write.sh.
+FAULT_SHIM := $(B)/tests/faults/inject.so
+$(FAULT_SHIM): tests/faults/inject.c
+	$(call say,CC,$<)
+	@mkdir -p $(@D)
+	$(Q)$(CC) -std=c11 -O1 -Wall -Wextra -fPIC -shared -o $@ $< -ldl
+
+## faults: the kill-at-every-write test at every injection point with every fault (make test runs a subset)
+faults: $(FRINGE_BIN) $(FAULT_SHIM)
+	$(Q)FRINGE=$(abspath $(FRINGE_BIN)) BUILD=$(abspath $(B)) FAULTS_FULL=1 bash tests/e2e/kill_at_every_write.sh
+.PHONY: faults
+
+test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-readme check-fuzz-corpus $(if $(CROSS_COMPILE),,$(FRINGE_BIN) $(FAULT_SHIM))
 	$(Q)fail=0; for t in $(TEST_C_BINS) $(TEST_CXX_BINS); do \
 		echo "== $$t"; (cd tests && $(EXEC) ../$$t) || { echo "FAILED: $$t"; fail=1; }; done; \
 	$(if $(CROSS_COMPILE),,for s in $(E2E_SCRIPTS); do echo "== $$s"; \

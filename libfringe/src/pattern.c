@@ -121,7 +121,14 @@ FRINGE_API int fringe_pattern_profile(const struct fringe_pattern *pat, uint8_t 
 {
 	uint32_t x;
 
-	if (!pat || !rgb || pat->count == 0 || len != coding_length(pat->width, pat->height, pat->orientation))
+	int r;
+
+	if (!pat || !rgb)
+		return FRINGE_ERR_INVAL;
+	r = fringe_pattern_check(pat); /* a hand-filled pattern: codes index colors[], period divides */
+	if (r < 0)
+		return r;
+	if (len != coding_length(pat->width, pat->height, pat->orientation))
 		return FRINGE_ERR_INVAL;
 	for (x = 0; x < len; x++)
 		pattern_rgb(pat, x, rgb + 3 * x);
@@ -133,8 +140,14 @@ FRINGE_API int fringe_pattern_render_row(const struct fringe_pattern *pat, const
 {
 	uint8_t px[3];
 	uint32_t x;
+	int r;
 
-	if (!pat || !out || pat->count == 0 || y >= pat->height)
+	if (!pat || !out)
+		return FRINGE_ERR_INVAL;
+	r = fringe_pattern_check(pat); /* a hand-filled pattern: codes index colors[], period divides */
+	if (r < 0)
+		return r;
+	if (y >= pat->height)
 		return FRINGE_ERR_INVAL;
 	if (pat->orientation == FRINGE_VERTICAL) {
 		if (profile) {

@@ -404,10 +404,18 @@ void read_object(Reader &rd, const cv::FileNode &n, const std::string &dir, std:
 		out.push_back(o);
 }
 
-Status parse(const std::string &path, Scene &sc, int depth)
+// A scene reads at most kMaxSceneFiles files, includes counted each time
+// they are read: files that include the next one several times would
+// otherwise multiply (8 files including the next 8 times: 8^8 reads).
+constexpr int kMaxSceneFiles = 64;
+
+Status parse(const std::string &path, Scene &sc, int depth, int &files_read)
 {
 	if (depth > 8)
 		return {Error::BadInput, path + ": include nesting deeper than 8 (a cycle?)"};
+	if (++files_read > kMaxSceneFiles)
+		return {Error::BadInput, path + ": more than " + std::to_string(kMaxSceneFiles) +
+						 " files read for one scene (includes repeated or nested too often)"};
 	cv::FileStorage fs;
 	Status rs = open_yaml(path, "scene", size_t(16) << 20, "not a readable YAML file", fs);
 	if (!rs)
@@ -427,7 +435,7 @@ Status parse(const std::string &path, Scene &sc, int depth)
 		else
 			return {Error::BadInput, path + ": include: expected a file name or a list"};
 		for (const auto &f : files) {
-			Status s = parse(join(dir, f), sc, depth + 1);
+			Status s = parse(join(dir, f), sc, depth + 1, files_read);
 			if (!s)
 				return s.context(path);
 		}
@@ -499,7 +507,8 @@ Status load_scene(const std::string &path, Scene &out)
 	sc.projector.R = look_at(sc.projector.C, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0));
 	Status s;
 	try {
-		s = parse(path, sc, 0);
+		int files_read = 0;
+		s = parse(path, sc, 0, files_read);
 	} catch (const std::exception &e) { // a node of another type than its key needs (e.g. a list as the root)
 		return {Error::BadInput, path + ": malformed scene: " + std::string(e.what())};
 	}

@@ -260,5 +260,72 @@ fi
 cfull() { (ulimit -f 16; "$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10 --out "$(D cfull)/cal.yaml"); }
 row calib-out-disk-full       10 ""                "$(D cfull)" -- cfull
 
+echo "bad_input: hostile files, names and destinations"
+mkfifo fifo.png
+cp good.png iend_trailer.png && printf 'bytes after IEND' >> iend_trailer.png
+# Eight scene files, each including the next 8 times (8^8 reads without a bound).
+for i in 1 2 3 4 5 6 7; do
+	printf '%%YAML:1.0\n---\ninclude: [b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml]\n' \
+		$((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) > b$i.yaml
+done
+cp cuboid_beam.yaml b8.yaml
+# timeout: a FIFO used to block forever, /dev/zero to read until memory ran out.
+row frame-dev-zero            4 "character device" "$(D dz)" -- timeout 20 "$FRINGE" decode --calib cal.yaml \
+	--out "$(D dz)" /dev/zero
+row frame-fifo                4 "FIFO"             "$(D fifo)" -- timeout 20 "$FRINGE" decode --calib cal.yaml \
+	--out "$(D fifo)" fifo.png
+row profile-dev-zero          4 "character device" "$(D pz)" -- timeout 20 "$FRINGE" profile /dev/zero \
+	--profile row:3 --out "$(D pz)"
+row png-bytes-after-iend      0 ""                 "$(D iend)" -- dec iend iend_trailer.png
+row png-offset-clips-strict   2 "png-strict"       "$(D strict)" -- dec strict --png-offset 5 --png-strict good.png
+row profile-off-image         2 "row"              "$(D offimg)" -- dec offimg --outputs all --profile row:999 good.png
+row scene-include-bomb        4 "files read"       "$(D bomb)" -- timeout 60 "$FRINGE" sim --scene b1.yaml \
+	--pattern pat/pattern.png --out "$(D bomb)"
+ln -s "$T/elsewhere" outlink
+row out-is-a-symlink          10 "symbolic link"   "-" -- "$FRINGE" decode --calib cal.yaml --out outlink good.png
+mkdir -p foreign && echo "a user's notes" > foreign/notes.txt
+row out-foreign-folder        10 "not a fringe result" "-" -- "$FRINGE" decode --calib cal.yaml --out foreign good.png
+# Checks beyond a row's exit code and message.
+extra() { # NAME WHY(empty = ok)
+	rows=$((rows + 1))
+	if [ -z "$2" ]; then pass=$((pass + 1)); printf '  ok    %s\n' "$1"
+	else fail=$((fail + 1)); printf '  FAIL  %-34s %s\n' "$1" "$2"; fi
+}
+extra out-foreign-folder-untouched "$([ "$(cat foreign/notes.txt)" = "a user's notes" ] && [ "$(ls foreign)" = notes.txt ] || echo "foreign/ was changed: $(ls foreign)")"
+extra out-symlink-not-followed "$([ ! -e "$T/elsewhere" ] || echo "wrote through the symlink")"
+# A clipped height.png is reported on stderr and in --json.
+"$FRINGE" decode --calib cal.yaml --png-offset 5 --json --out "$(D clip)" good.png > clip.json 2> clip.err
+extra png-offset-clips-reported "$(grep -q 'written as 0' clip.err && $PY -c 'import json,sys; sys.exit(0 if json.load(open("clip.json"))["frames"][0]["png_clipped"] > 0 else 1)' || echo "no count on stderr or in JSON: $(head -c 200 clip.err)")"
+# Frames with one base name get distinct folders (reported); "...png" stays inside --out.
+mkdir -p same/a same/b && cp good.png same/a/frame.png && cp sat/frame.png same/b/frame.png && cp good.png same/frame.tiff
+cp good.png "same/...png"
+"$FRINGE" decode --calib cal.yaml --keep-going --out "$(D same)" same/a/frame.png same/b/frame.png good.png \
+	"same/...png" > same.out 2> same.err
+extra same-name-frames-distinct "$([ -f "$(D same)/frame/summary.json" ] && [ -f "$(D same)/good/summary.json" ] && \
+	[ -f "$(D same)/__/summary.json" ] && grep -q "shares the name 'frame'" same.err && \
+	[ "$(ls "$(D same)" | LC_ALL=C sort | tr '\n' ' ')" = "__ frame good " ] || echo "folders: $(ls "$(D same)" | tr '\n' ' '); $(head -c 300 same.err)")"
+# (same/b/frame.png is saturated: it fails, and frame_2 must not exist; frame/ is a's.)
+extra same-name-frame-kept "$(grep -q '"frame":"same/a/frame.png"' "$(D same)/frame/summary.json" || echo "frame/ is not a's")"
+"$FRINGE" decode --quiet --calib cal.yaml --out "$(D same2)" same/a/frame.png same/frame.tiff good.png 2> same2.err
+extra same-stem-other-extension "$([ -d "$(D same2)/frame" ] && [ -d "$(D same2)/frame_2" ] || echo "folders: $(ls "$(D same2)" | tr '\n' ' ') $(head -c 200 same2.err)")"
+extra nothing-outside-out "$([ ! -e "$T/out/summary.json" ] && [ ! -e "$T/out/height.png" ] || echo "files written into the parent of --out")"
+# The temporary folder of a dead process is removed by the next run.
+mkdir -p "$(D stale)" && mkdir "$(D stale)/.r.tmp-4194301-abcdef" && touch "$(D stale)/.r.tmp-4194301-abcdef/height.png"
+touch "$(D stale)/.height.tmp4194302.tiff"
+"$FRINGE" decode --quiet --calib cal.yaml --out "$(D stale)/r" good.png
+extra stale-temps-removed "$([ -z "$(find "$(D stale)" -name '.*tmp*')" ] || echo "left: $(find "$(D stale)" -name '.*tmp*')")"
+# A result folder is replaced as a whole: the second run's set only, with its manifest.
+"$FRINGE" decode --quiet --calib cal.yaml --outputs all --out "$(D whole)" good.png
+"$FRINGE" decode --quiet --calib cal.yaml --outputs tiff --out "$(D whole)" good.png
+extra result-replaced-whole "$([ "$(ls "$(D whole)" | tr '\n' ' ')" = "height.tiff summary.json " ] || echo "holds: $(ls "$(D whole)" | tr '\n' ' ')")"
+# SIGINT during a run of many frames: exit 130, a message, finished folders complete, no temporary file.
+mkdir -p many && for i in $(seq 1 40); do cp good.png many/f$i.png; done
+"$FRINGE" decode --calib cal.yaml --outputs all --out "$(D int)" many > /dev/null 2> int.err & pid=$!
+sleep 1.5; kill -INT $pid; rc=0; wait $pid || rc=$?
+extra sigint-stops-cleanly "$([ $rc = 130 ] && grep -q 'stopped by SIGINT' int.err && [ -z "$(find "$(D int)" -name '.*tmp*')" ] || echo "exit $rc, $(find "$(D int)" -name '.*tmp*' | head -2) $(tail -c 200 int.err)")"
+n_int=$(ls "$(D int)" 2>/dev/null | wc -l)
+bad_sets=0; for d in "$(D int)"/*/; do [ -d "$d" ] && { $PY "$ROOT/tests/faults/check_set.py" "$d" > /dev/null || bad_sets=$((bad_sets + 1)); }; done
+extra sigint-finished-sets-complete "$([ $bad_sets = 0 ] && [ "$n_int" -lt 40 ] || echo "$bad_sets incomplete of $n_int (40 = not interrupted)")"
+
 echo "bad_input: $rows rows, $pass passed, $fail failed, $gaps known gaps"
 [ "$fail" = 0 ]

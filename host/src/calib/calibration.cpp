@@ -312,9 +312,8 @@ void write_mat(cv::FileStorage &fs, const char *key, const cv::Mat &m)
 
 } // namespace
 
-Status save(const Calibration &c, const std::string &path)
+Status to_text(const Calibration &c, std::string &text)
 {
-	std::string text;
 	try {
 		cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::BASE64);
 		fs << "format" << kFormat;
@@ -379,6 +378,21 @@ Status save(const Calibration &c, const std::string &path)
 	} catch (const cv::Exception &e) {
 		return {Error::Output, "calibration: cannot serialise: " + std::string(e.what())};
 	}
+	return Status::ok();
+}
+
+Status save(const Calibration &c, const std::string &path)
+{
+	std::string text;
+	Status s = to_text(c, text);
+	if (!s)
+		return s;
+	// Never write a file that its own loader refuses (a NaN out of a fit
+	// reads back as "altered or damaged").
+	Calibration back;
+	Status v = load_from_string(text, back, c.width, c.height);
+	if (!v)
+		return {Error::Calibration, "calibration " + path + ": not written, it would not load back: " + v.message()};
 	return write_atomic_bytes(path, text).context("calibration " + path);
 }
 
@@ -628,7 +642,8 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		};
 		if (!(s = fin({per}, "period")) || !(s = fin({rm[0], rm[1], rm[2], rm[3], rm[4]}, "reference model")) ||
 		    !(s = fin({c.reference.model_rms_percent}, "reference model residual")) ||
-		    !(s = fin({M.fx, M.fy, M.cx, M.cy, M.k1, M.k2, M.C(0), M.C(1), M.C(2)}, "camera model")))
+		    !(s = fin({M.fx, M.fy, M.cx, M.cy, M.k1, M.k2, M.C(0), M.C(1), M.C(2)}, "camera model")) ||
+		    !(s = fin({c.phase_error_percent}, "the report's phase error")))
 			return s;
 		if (!M.R.allFinite())
 			return bad("non-finite value (NaN or inf) in camera model");

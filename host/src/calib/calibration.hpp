@@ -100,6 +100,11 @@ Status apply(const Calibration &cal, ScanResult &result);
 
 // The file.
 uint64_t content_hash(const Calibration &cal);
+// The file's bytes, unchecked (for tests and fuzzers that make damaged files).
+Status to_text(const Calibration &cal, std::string &text);
+// to_text, then load_from_string (a calibration its own loader would refuse,
+// for example with a NaN out of a fit, is Error::Calibration and not
+// written), then write_atomic_bytes.
 Status save(const Calibration &cal, const std::string &path);
 // expect_width/height: the camera's frame size (0 = do not check).
 Status load(const std::string &path, Calibration &cal, uint32_t expect_width = 0, uint32_t expect_height = 0);

@@ -95,13 +95,16 @@ FRINGE_API int fringe_pattern_check(const struct fringe_pattern *pat);
  * the pattern shows there, 3 * coding_length bytes (coding_length = width for
  * vertical fringes, height for horizontal). A compensated pattern is such a
  * profile with each value pre-distorted; the host computes it and hands it
- * to fringe_pattern_render_row(). */
+ * to fringe_pattern_render_row(). Returns 0, FRINGE_ERR_INVAL (len is not the
+ * coding length) or what fringe_pattern_check returns for pat. */
 FRINGE_API int fringe_pattern_profile(const struct fringe_pattern *pat, uint8_t *rgb, uint32_t len);
 
 /* Renders projector row y (RGB888, 3 * width bytes) into out. profile is
  * NULL for the ideal pattern, or a coding-direction profile as above
  * (for example a compensated one) of the pattern's coding length.
- * Returns 0 or FRINGE_ERR_INVAL. */
+ * Returns 0, FRINGE_ERR_INVAL (y outside the pattern) or what
+ * fringe_pattern_check returns for pat (a pattern filled by hand is checked:
+ * a code >= k or a count beyond the sequence would read outside it). */
 FRINGE_API int fringe_pattern_render_row(const struct fringe_pattern *pat, const uint8_t *profile,
 					 uint32_t y, uint8_t *out);
 
