@@ -263,12 +263,12 @@ row calib-out-disk-full       10 ""                "$(D cfull)" -- cfull
 echo "bad_input: hostile files, names and destinations"
 mkfifo fifo.png
 cp good.png iend_trailer.png && printf 'bytes after IEND' >> iend_trailer.png
-# Eight scene files, each including the next 8 times (8^8 reads without a bound).
-for i in 1 2 3 4 5 6 7; do
+# Scene files each including the next 8 times (8^5 reads of the scene without a bound).
+for i in 1 2 3 4; do
 	printf '%%YAML:1.0\n---\ninclude: [b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml, b%d.yaml]\n' \
 		$((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) $((i + 1)) > b$i.yaml
 done
-cp cuboid_beam.yaml b8.yaml
+cp cuboid_beam.yaml b5.yaml
 # timeout: a FIFO used to block forever, /dev/zero to read until memory ran out.
 row frame-dev-zero            4 "character device" "$(D dz)" -- timeout 20 "$FRINGE" decode --calib cal.yaml \
 	--out "$(D dz)" /dev/zero

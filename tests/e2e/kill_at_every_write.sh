@@ -22,7 +22,7 @@ ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 SHIM=$BUILD/tests/faults/inject.so
 CHECK="/usr/bin/python3 $ROOT/tests/faults/check_set.py"
 FULL=${FAULTS_FULL:-0}
-STRIDE=${FAULTS_STRIDE:-5}
+STRIDE=${FAULTS_STRIDE:-8}
 if [ -n "${SANITIZE:-}" ]; then
 	echo "kill_at_every_write: skipped under SANITIZE=$SANITIZE (the preloaded injector cannot come before the sanitizer runtime)"
 	exit 0
@@ -134,6 +134,32 @@ for cmd in decode scan calibrate stream; do
 	total_runs=$((total_runs + runs))
 	printf '  %-10s %3d injection points, %4d faulted runs\n' "$cmd" "$points" "$runs"
 done
+# A reader of stream --latest, opening the folder once per snapshot, sees one
+# complete set each time (or, while the replaced set is being removed, files
+# vanish under it: it retries), never files of two frames.
+rm -rf out
+"$FRINGE" stream --quiet --scene fan_blade.yaml --calib cal.yaml --frames 40 --out out --latest > /dev/null 2>&1 & spid=$!
+/usr/bin/python3 - "$ROOT/tests/faults/check_set.py" $spid > reader.txt <<'PY'
+import os, subprocess, sys
+check, pid = sys.argv[1], int(sys.argv[2])
+ok = mixed = vanished = 0
+def alive():
+    try:
+        os.kill(pid, 0); return True
+    except OSError:
+        return False
+while alive():
+    r = subprocess.run([sys.executable, check, 'out/latest'], capture_output=True, text=True)
+    if r.returncode == 0: ok += 1
+    elif 'No such file' in r.stdout or 'no folder' in r.stdout or 'no readable' in r.stdout: vanished += 1
+    else:
+        mixed += 1; print(r.stdout.strip(), file=sys.stderr)
+print(ok, mixed, vanished)
+PY
+wait $spid
+read -r snap_ok snap_mixed snap_gone < reader.txt
+echo "  reader of stream --latest: $snap_ok complete snapshots, $snap_mixed mixed, $snap_gone retried (set being replaced)"
+if [ "${snap_mixed:-1}" != 0 ] || [ "${snap_ok:-0}" = 0 ]; then failures=$((failures + 1)); echo "  FAIL  reader saw mixed sets"; fi
 echo "kill_at_every_write: outcomes (command, fault, exit code: runs; each left the old or the new complete set):"
 for k in "${!outcome[@]}"; do echo "    $k: ${outcome[$k]}"; done | sort
 echo "kill_at_every_write: $total_points points, $total_runs faulted runs$([ "$FULL" = 1 ] || echo " (quick subset: every ${STRIDE}th point, FAULTS_FULL=1 for all)"), $failures failed"

@@ -24,10 +24,15 @@ if m.get('format') != 'fringe-result':
     bad('summary.json is not a fringe result manifest')
 listed = {f['name']: f for f in m['files']}
 present = set(os.listdir(fd)) - {'summary.json'}
+if present < set(listed):
+    bad('No such file: %s (the set is being removed)' % sorted(set(listed) - present))
 if present != set(listed):
     bad('files %s, manifest lists %s' % (sorted(present), sorted(listed)))
 for n, f in listed.items():
-    b = open(os.open(n, os.O_RDONLY, dir_fd=fd), 'rb').read()
+    try:
+        b = open(os.open(n, os.O_RDONLY, dir_fd=fd), 'rb').read()
+    except OSError as e:
+        bad('%s: %s' % (n, e))
     if len(b) != f['bytes'] or '%08x' % (zlib.crc32(b) & 0xffffffff) != f['crc32']:
         bad('%s: %d bytes crc %08x, manifest says %d bytes crc %s' % (n, len(b), zlib.crc32(b) & 0xffffffff,
                                                                      f['bytes'], f['crc32']))

@@ -2,11 +2,15 @@
 
 #include <cmath>
 #include <exception>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "io/atomic_file.hpp"
 #include "io/pattern_file.hpp"
@@ -427,10 +431,41 @@ bool all_finite(const cv::Mat &m)
 
 } // namespace
 
+namespace {
+
+// The file's size limit follows from its camera: the per-pixel maps take
+// about 17.3 bytes per pixel (measured at 1280 x 960: base64 of a, b as
+// float, the reference phase as int32 and its coverage byte), so 24 bytes
+// per pixel and 4 MiB for the rest. The camera size is read from the head
+// of the file (camera_width, camera_height lines); a head without them gets
+// the limit of the largest frame (64 Mpx).
+size_t size_limit(const std::string &path)
+{
+	const uint64_t max_px = uint64_t(1) << 26;
+	uint64_t px = max_px;
+	int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+	if (fd >= 0) {
+		struct stat st;
+		char head[2048] = {0};
+		ssize_t n = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? read(fd, head, sizeof head - 1) : -1;
+		close(fd);
+		const char *w = n > 0 ? std::strstr(head, "\ncamera_width: ") : nullptr;
+		const char *h = n > 0 ? std::strstr(head, "\ncamera_height: ") : nullptr;
+		if (w && h) {
+			uint64_t cw = std::strtoull(w + 15, nullptr, 10), ch = std::strtoull(h + 16, nullptr, 10);
+			if (cw > 0 && ch > 0 && cw <= max_px && ch <= max_px && cw * ch <= max_px)
+				px = cw * ch;
+		}
+	}
+	return size_t(24 * px + (uint64_t(4) << 20));
+}
+
+} // namespace
+
 Status load(const std::string &path, Calibration &cal, uint32_t ew, uint32_t eh)
 {
 	std::string text;
-	Status s = read_yaml_file(path, text);
+	Status s = read_yaml_file(path, text, size_limit(path));
 	if (s.code() == Error::NotFound)
 		return {Error::NotFound, "calibration: cannot open " + path};
 	if (!s)

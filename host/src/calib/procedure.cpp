@@ -7,6 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/interrupt.hpp"
+
 namespace fringe::calib {
 
 namespace {
@@ -31,6 +33,9 @@ Status frame_to_mat(const Frame &f, cv::Mat &out)
 Capture head_capture(Head &head, int timeout_ms)
 {
 	return [&head, timeout_ms](const RgbImage &pattern, cv::Mat &frame) -> Status {
+		Status st = check_stop("before the next capture"); // a safe point of calibrate and compensate
+		if (!st)
+			return st;
 		if (!head.display || !head.camera)
 			return {Error::Device, "capture: the board has no display or no camera"};
 		int64_t shown = 0;

@@ -215,6 +215,7 @@ Status write_atomic_bytes(const std::string &path, const std::string &bytes)
 	split_path(path, dir, base);
 	if (base.empty() || base == "." || base == "..")
 		return {Error::Output, "cannot write " + path + ": not a file name"};
+	remove_stale_temps(dir);
 	std::string tmp;
 	int fd = -1;
 	for (int tries = 0; fd < 0 && tries < 16; tries++) {
