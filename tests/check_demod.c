@@ -268,7 +268,7 @@ START_TEST(test_measure_methods)
 					ck_assert_double_le(m[FRINGE_DEMOD_LINEAR].rms, 0.0056);
 					ck_assert_double_le(m[FRINGE_DEMOD_LINEAR].max, 0.042);
 					/* the default's fitted extremum values against the thesis's
-					   sampled ones: the gain near the extrema (method.md 3.6) */
+					   sampled ones: the gain near the extrema (docs/method.md §3.6) */
 					ck_assert_double_le(m[FRINGE_DEMOD_ACOS].rms, m[FRINGE_DEMOD_THESIS].rms);
 				}
 				if (gi == 0 && ni == 2) {

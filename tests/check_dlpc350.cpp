@@ -1,4 +1,4 @@
-// DLPC350 protocol: packets byte for byte against hardware.md §1.2, reply
+// DLPC350 protocol: packets byte for byte against docs/hardware.md §1.2, reply
 // parsing, and the ProjectorControl logic against an emulated controller.
 #include <check.h>
 
@@ -168,7 +168,7 @@ END_TEST
 
 START_TEST(payloads)
 {
-	// hardware.md: `01 71 06` = external trigger, pattern 0, 1-bit, white, insert black, buffer swap.
+	// docs/hardware.md §1.3: `01 71 06` = external trigger, pattern 0, 1-bit, white, insert black, buffer swap.
 	LutEntry e;
 	e.trigger = LutTrigger::ExternalPos;
 	e.pattern = 0;
@@ -410,7 +410,7 @@ START_TEST(projector_info_and_configure)
 	e.writes.clear();
 	s = p.configure(setup);
 	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
-	// The order of hardware.md §1.4.
+	// The order of docs/hardware.md §1.4.
 	std::vector<uint16_t> order;
 	for (auto &w : e.writes)
 		order.push_back(w.first);

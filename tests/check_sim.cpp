@@ -23,7 +23,7 @@ using namespace fringe;
 
 static const std::string kScenes = "../platform/sim/scenes/";
 
-// A raised-cosine stripe pattern (method.md section 2): fringe i covers columns
+// A raised-cosine stripe pattern (docs/method.md §2): fringe i covers columns
 // [iP, (i+1)P), t = (x + 0.5)/P - i, colour cycling R, G, B (or grey).
 static RgbImage stripes(uint32_t w, uint32_t h, double P, bool grey)
 {

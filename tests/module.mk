@@ -80,6 +80,12 @@ check-readme: $(README_EXAMPLES)
 	$(Q)for e in $(README_EXAMPLES); do $(EXEC) $$e > $$e.out || { echo "check-readme: $$e.c failed"; exit 1; }; done; \
 		echo "check-readme: the C examples of README.md and libfringe/README.md compile and run"
 
+# 4. Every reference points inside the repository (docs/ sections, links,
+#    paths); the checker first proves it fails on bad references.
+check-references:
+	$(Q)/usr/bin/python3 tests/check_references.py --self-test && /usr/bin/python3 tests/check_references.py && \
+		echo "check-references: every document, section and path cited is in the repository"
+
 # --- the test target -------------------------------------------------------
 E2E_SCRIPTS := $(sort $(wildcard tests/e2e/*.sh))
 
@@ -88,14 +94,14 @@ test:
 	$(Q)$(MAKE) --no-print-directory deps
 	$(Q)$(MAKE) --no-print-directory test-run
 
-test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-readme check-fuzz-corpus $(if $(CROSS_COMPILE),,$(FRINGE_BIN))
+test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-readme check-references check-fuzz-corpus $(if $(CROSS_COMPILE),,$(FRINGE_BIN))
 	$(Q)fail=0; for t in $(TEST_C_BINS) $(TEST_CXX_BINS); do \
 		echo "== $$t"; (cd tests && $(EXEC) ../$$t) || { echo "FAILED: $$t"; fail=1; }; done; \
 	$(if $(CROSS_COMPILE),,for s in $(E2E_SCRIPTS); do echo "== $$s"; \
 		FRINGE=$(abspath $(FRINGE_BIN)) BUILD=$(abspath $(B)) SAN_FLAGS="$(SAN_FLAGS)" SANITIZE="$(SANITIZE)" bash $$s || { echo "FAILED: $$s"; fail=1; }; done;) \
 	[ $$fail = 0 ] && echo "test: all passed ($(ARCH))"
 
-.PHONY: test-run check-nomalloc check-headers check-readme
+.PHONY: test-run check-nomalloc check-headers check-readme check-references
 
 -include $(TEST_C_BINS:=.d) $(TEST_COMMON_C_OBJS:.o=.d) $(TEST_CXX_BINS:=.d) $(TEST_COMMON_CXX_OBJS:.o=.d)
 

@@ -6,7 +6,7 @@
  */
 #include "internal.h"
 
-#define DEFAULT_SIGMA_Q16 7864u /* 0.12 * 65536 = 7864.3 (method.md section 9) */
+#define DEFAULT_SIGMA_Q16 7864u /* 0.12 * 65536 = 7864.3 (docs/method.md §9) */
 #define DEFAULT_PROMINENCE 8
 #define DEFAULT_MODULATION_MIN 16
 #define DEFAULT_SATURATION_MAX 254

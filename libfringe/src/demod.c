@@ -1,6 +1,6 @@
 /*
  * Normalisation and demodulation of one line between its extrema
- * (method.md section 3, steps 4 to 6).
+ * (docs/method.md §3.4 to §3.6).
  *
  * Between consecutive extrema at p0 < p1 (px * 256) with filtered values
  * U (the maximum) and L (the minimum), each pixel gets
@@ -51,14 +51,14 @@
  * against 0.0055; sigma 2 and 5, curved and wavy: equal to 4 digits. So the
  * fitted extremum values never hurt and help only on clean frames; the
  * error near the extrema is not where this camera model's phase error is
- * (method.md section 9 found the same).
+ * (docs/method.md §3.6 says the same).
  *
  * Choice: FRINGE_DEMOD_DEFAULT = FRINGE_DEMOD_ACOS. It is the best or within
  * 10 % of the best without gamma on every scene at sigma 0 and 2 DN, and the
  * best by 40 % on the wavy surface, where LINEAR's assumption (phase linear
  * between extrema) breaks. LINEAR wins by far with uncompensated gamma on
- * planes (the extrema do not move); with gamma, compensate it (method.md
- * section 7, or the decoder's phase_corr_turn16 table, which removes a bias
+ * planes (the extrema do not move); with gamma, compensate it (docs/method.md
+ * §7, or the decoder's phase_corr_turn16 table, which removes a bias
  * that is a function of the wrapped phase) or select LINEAR for flat scenes.
  * EXTREMA (zone 60 degrees) never beat ACOS by more than the run-to-run
  * spread and is kept as an option.

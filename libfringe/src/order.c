@@ -1,6 +1,6 @@
 /*
- * Fringe order of one line (method.md section 3, step 7, and section 9
- * "Where it breaks").
+ * Fringe order of one line (docs/method.md §3.7, and §10
+ * "Where the method breaks").
  *
  * Input: the line's fringes in camera order, each with a colour code (or
  * unknown) and a "good" mark (plausible width and modulation). Output: for

@@ -184,7 +184,7 @@ public:
 			return {Error::Timeout, "sim display: no page flip within " + std::to_string(timeout_ms) + " ms"};
 		sleep_until_ns(vblank);
 		// In pattern mode the DLPC350 shows a frame one frame after it
-		// arrives (hardware.md section 1.5): the flip completes at vblank,
+		// arrives (docs/hardware.md §1.5): the flip completes at vblank,
 		// the light (and the trigger edge) comes one display period later.
 		int64_t on = vblank + w_->latency_frames * period;
 		w_->push_pattern(std::move(copy), on);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad-input matrix for the fringe command (issue 8). Every row feeds one kind
+# Bad-input matrix for the fringe command. Every row feeds one kind
 # of bad input and asserts the exit code (README.md table), a fragment of the
 # error message, and that the output folder holds no partial or temporary
 # file. Runs on a low-resolution variant of the shipped rig (camera 128 x 32)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Long run (issue 8): `fringe stream` on the simulated head with faults
+# Long run: `fringe stream` on the simulated head with faults
 # injected at random, on a low-resolution rig (camera 128 x 32) so it runs at
 # the simulated camera's pace. Checks that it ends cleanly after the asked
 # number of frames, that every frame is accounted for in the summary, and

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Output checks (issue 7) on one demo-style scan of the simulated head at half
+# Output checks on one demo-style scan of the simulated head at half
 # camera size: the folder holds a PLY that the independent reader
 # (tests/common/ply_dump.py, meshio) opens and that agrees with height.tiff
 # point for point; binary, ASCII and organised PLY agree; height.png (16 bit,

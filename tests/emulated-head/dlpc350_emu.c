@@ -3,7 +3,7 @@
  * protocol, answering on the device side of a Linux f_hid gadget
  * (/dev/hidg0), for the emulated scanner head (tests/emulated-head).
  *
- * Protocol (shared/anchors/hardware.md §1): 64-byte HID reports, no report
+ * Protocol (docs/hardware.md §1): 64-byte HID reports, no report
  * IDs. A message is [flags][seq][len LSB][len MSB][CMD3][CMD2][data...],
  * len counting the two command bytes and the data, multi-byte fields
  * LSB-first. flags: bit7 read, bit6 reply wanted, bit5 error (set by the
@@ -61,7 +61,7 @@
 #define REG_MAX 32		/* longest register kept (firmware tag) */
 #define CMD(c2, c3) ((uint16_t)((c2) << 8 | (c3)))
 
-/* The commands the emulated controller knows (hardware.md §1.3). min/max:
+/* The commands the emulated controller knows (docs/hardware.md §1.3). min/max:
  * accepted write data lengths (bytes after the command); rlen: bytes a read
  * returns (0 = not readable). */
 struct reg {

@@ -249,7 +249,7 @@ void projector_checks()
 		       fmt("emulator reports firmware 4.4.0, hw 01, sys 01; backend read '%s' %02X %02X",
 			   pi.firmware.c_str(), pi.hw_status, pi.sys_status));
 
-	// The scanner's command sequence (hardware.md §1.4), checked on the
+	// The scanner's command sequence (docs/hardware.md §1.4), checked on the
 	// emulator's side: order, payloads, no NACK, a passing validation.
 	ProjectorSetup setup;
 	size_t m = emu.mark();

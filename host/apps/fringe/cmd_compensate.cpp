@@ -1,5 +1,5 @@
 // fringe compensate: the phase-error compensation loop on the reference plane
-// (method.md section 7): pre-distorts the projected profile against projector
+// (docs/method.md §7): pre-distorts the projected profile against projector
 // gamma and colour crosstalk, and fits the camera-side wrapped-phase table.
 #include <cmath>
 #include <cstdio>

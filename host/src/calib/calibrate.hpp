@@ -1,4 +1,4 @@
-// The guided calibration (method.md section 5): reference plane, optional
+// The guided calibration (docs/method.md §5): reference plane, optional
 // compensation, targets of known height, model fit, one calibration.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Calibration: everything the runtime needs to turn a decoded frame into
-// heights and points, in one versioned, checked file (method.md section 5).
+// heights and points, in one versioned, checked file (docs/method.md §5).
 //
 // File: OpenCV FileStorage YAML, large arrays as !!binary (base64). Keys, in
 // order: format, version, created, camera size, the pattern (all of struct

@@ -1,4 +1,4 @@
-// Phase-error compensation on the reference plane (method.md section 7): the
+// Phase-error compensation on the reference plane (docs/method.md §7): the
 // thesis's modified Newton-Raphson pre-distortion of the projected profile,
 //     I_0 = I_ideal,   I_(n+1) = I_n - lambda * dE / f'(I_n),   dE = R(Q(I_n)) - I_ideal,
 // with Q = project, capture, decode (normalised intensity N per pixel) and R

@@ -1,4 +1,4 @@
-// Calibration fits (method.md sections 4-6): the smooth phase model of a
+// Calibration fits (docs/method.md §4 to §6): the smooth phase model of a
 // plane, the phase-error metric, the thesis's geometric model and the
 // per-pixel phase-height model.
 //
@@ -46,7 +46,7 @@ struct ProjectivePhase {
 	cv::Mat render(const PixelFrame &frame) const;
 };
 
-// The phase error of a plane (method.md section 6): measured minus the
+// The phase error of a plane (docs/method.md §6): measured minus the
 // best-fit smooth model, over inliers. Percentages are of one fringe (2 pi).
 struct PhaseError {
 	double mape_percent = 0;  // mean absolute
@@ -89,7 +89,7 @@ struct HeightTarget {
 // absolute phase phi meets the reference plane at s = A + B phi (the thesis's
 // set-up: projector axis normal to the plane, so this is linear); its
 // angle's tangent is u = (s - X_p) / h_p = u0 + u1 phi.
-// Height of a pixel (method.md section 1): h = h_p (u_obj - u_ref) / (u_obj + (q - x_R) / h_c),
+// Height of a pixel (docs/method.md §1): h = h_p (u_obj - u_ref) / (u_obj + (q - x_R) / h_c),
 // which per pixel is 1 / h = a + b / d with a = 1 / h_p.
 struct GeometricModel {
 	double h_p = 0, h_c = 0, q = 0; // mm

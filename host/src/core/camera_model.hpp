@@ -1,5 +1,5 @@
 // CameraModel: a calibrated pinhole camera in the scanner's world frame,
-// for turning a pixel and a height into a metric 3D point (method.md section 4,
+// for turning a pixel and a height into a metric 3D point (docs/method.md §4.3,
 // "x and y of each point follow from the camera ray and the height").
 //
 // World frame: the reference plane is z = 0, z points up towards the

@@ -1,4 +1,4 @@
-// Height-error metrics against ground truth (method.md section 6), shared by
+// Height-error metrics against ground truth (docs/method.md §6), shared by
 // `fringe eval`, the demo and the end-to-end tests.
 #pragma once
 

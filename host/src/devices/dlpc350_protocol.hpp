@@ -1,5 +1,5 @@
 // DLPC350 (DLP LightCrafter 4500) USB HID command protocol: packet encoder
-// and reply decoder, no I/O. See /work/shared/anchors/hardware.md §1.
+// and reply decoder, no I/O. See docs/hardware.md §1.
 //
 // Packet (64 bytes on the interrupt endpoints, zero padded):
 //   [0] flags  bit7 = read, bit6 = reply wanted, bit5 = NACK (set by the device),

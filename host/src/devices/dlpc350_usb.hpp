@@ -62,7 +62,7 @@ public:
 
 	Status open() override;
 	Status info(ProjectorInfo &out) override;
-	// The "structured light from HDMI" sequence (hardware.md §1.4) for a
+	// The "structured light from HDMI" sequence (docs/hardware.md §1.4) for a
 	// 24-bit colour frame shown as three 8-bit patterns (G, R, B bit-plane
 	// groups) on VSYNC, or plain video mode when setup.pattern_mode is false.
 	Status configure(const ProjectorSetup &setup) override;

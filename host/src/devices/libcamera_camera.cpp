@@ -55,7 +55,7 @@ Status camera_manager(std::shared_ptr<lcam::CameraManager> &out)
 }
 
 // Our PixelFormat names memory order (as OpenCV does); libcamera's formats
-// are DRM fourccs named the other way round (hardware.md §3.2).
+// are DRM fourccs named the other way round (docs/hardware.md §2.2).
 lcam::PixelFormat to_lc(PixelFormat f)
 {
 	return f == PixelFormat::BGR888 ? lcam::formats::RGB888 : lcam::formats::BGR888;

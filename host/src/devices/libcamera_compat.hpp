@@ -1,4 +1,4 @@
-// The one place that knows libcamera versions differ (hardware.md §3.3).
+// The one place that knows libcamera versions differ (docs/hardware.md §2.3).
 // Debian bookworm ships 0.0.3; Raspberry Pi OS ships 0.5-0.7. Everything
 // else the camera uses compiles unchanged across them.
 #pragma once

@@ -5,7 +5,7 @@
 // specific Status; a frame from before the pattern was on is never used.
 //
 // Timing model. A page flip at t latches the new image; the DLPC350 receives
-// it during the next frame and shows it one frame later (hardware.md §1.5), so
+// it during the next frame and shows it one frame later (docs/hardware.md §1.5), so
 // the pattern is on at about t + latency x period. With a trigger line the
 // edge is authoritative: the first edge at or after t + latency x period -
 // period / 2 marks it (earlier edges belong to the previous image).

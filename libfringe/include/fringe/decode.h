@@ -1,6 +1,6 @@
 /*
  * Fringe analysis: one camera frame of De Bruijn colour-coded fringes to
- * absolute phase, validity and quality (method.md section 3).
+ * absolute phase, validity and quality (docs/method.md §3).
  *
  * A "line" is a run of pixels along the coding direction: a camera row when
  * the fringes cross the rows (cfg.orientation == FRINGE_VERTICAL, the
@@ -68,7 +68,7 @@ struct fringe_decode_config {
 				   (measure it on the reference plane, fringe_estimate_period()) */
 	uint32_t demod;         /* enum fringe_demod */
 	uint32_t sigma_q16;     /* Gaussian low-pass sigma as a fraction of the period, 16.16;
-				   default 0.12 (method.md section 9); clamped so the kernel fits */
+				   default 0.12 (docs/method.md §9); clamped so the kernel fits */
 	uint8_t prominence_u8;  /* hysteresis: an extremum must stand this far above/below its
 				   neighbours in filtered V (DN); default 8 */
 	uint8_t modulation_min; /* minimum U - L (DN) of a valid pixel; default 16 */

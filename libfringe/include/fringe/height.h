@@ -1,5 +1,5 @@
 /*
- * Phase to height (method.md section 4).
+ * Phase to height (docs/method.md §4).
  *
  * Both calibration models reduce, per pixel, to the phase-height mapping
  *     1 / h = a + b / d,     d = phi - phi_ref  (fringes),  h in mm.

@@ -73,7 +73,7 @@ struct fringe_pattern {
 struct fringe_pattern_config {
 	uint32_t width, height;  /* required: projector size in px */
 	uint32_t orientation;    /* enum fringe_orientation, default vertical */
-	uint32_t period_q16;     /* default 16 px (the measured best, method.md section 9) */
+	uint32_t period_q16;     /* default 16 px (the measured best, docs/method.md §9) */
 	uint8_t k, n;            /* default k = 3, n = 4 */
 	bool no_repeat;          /* default false */
 	uint8_t v_lo, v_hi;      /* default 0 and 255 (both zero means default) */

@@ -1,6 +1,6 @@
 %YAML:1.0
 ---
-# The thesis-like scanner head (method.md sections 1, 8, 9). Every scene
+# The thesis-like scanner head (docs/method.md §1, §9). Every scene
 # includes this file and adds its objects (and may override any key).
 #
 # World: reference plane z = 0, z up, mm. The XGA projector hangs 600 mm above
