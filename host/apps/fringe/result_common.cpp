@@ -6,41 +6,6 @@
 
 namespace fringe::cli {
 
-namespace {
-
-// A frame of another pattern (another period, same De Bruijn sequence)
-// decodes "successfully" into wrong heights. Its fringes are wider or
-// narrower than the calibration's: the median spacing over every 8th line
-// must lie within kPeriodTolerance of the calibrated camera-side period.
-// Heights within a scanner's range change the period by a few per cent (the
-// shipped scenes: -5 % .. +1 %), another pattern by far more.
-constexpr double kPeriodTolerance = 0.15;
-
-Status check_period(const calib::Calibration &cal, const ScanResult &r)
-{
-	const cv::Mat &f = r.frame;
-	if (f.empty() || f.type() != CV_8UC3 || cal.period_q16 == 0 || cal.pattern.orientation != FRINGE_VERTICAL)
-		return Status::ok();
-	const int step = f.rows >= 64 ? 8 : 1;
-	fringe_image img{f.data, uint32_t(f.cols), uint32_t(f.rows / step), uint32_t(f.step * step),
-			 FRINGE_FMT_BGR888};
-	std::vector<uint64_t> work(fringe_estimate_period_workspace_size(img.width) / 8 + 1);
-	uint32_t p = 0;
-	if (fringe_estimate_period(&img, FRINGE_VERTICAL, work.data(), work.size() * 8, &p) != 0)
-		return Status::ok(); // too few fringes to tell; the decode itself judges them
-	const double seen = p / 65536.0, want = cal.period_q16 / 65536.0;
-	if (std::fabs(seen / want - 1.0) <= kPeriodTolerance)
-		return Status::ok();
-	char m[240];
-	std::snprintf(m, sizeof m,
-		      ": fringes %.2f px apart, the calibration's pattern gives %.2f px (%+.0f %%): a frame of "
-		      "another pattern, or the wrong calibration; nothing written",
-		      seen, want, 100.0 * (seen / want - 1.0));
-	return {Error::NoFringes, (r.source.empty() ? std::string("frame") : r.source) + m};
-}
-
-} // namespace
-
 Status load_calibrated(const Args &a, uint32_t width, uint32_t height, Calibrated &out)
 {
 	if (!a.has("calib"))
@@ -66,11 +31,7 @@ Status open_calibrated_head(const Args &a, Board &board, Calibrated &c, ScanOpti
 Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &opt, const std::string &dir,
 		     std::vector<std::string> *written, OutputSummary *summary)
 {
-	if (r.decode.valid == 0)
-		return {Error::NoFringes, (r.source.empty() ? std::string("frame") : r.source) +
-						  ": no pixel could be decoded (black, saturated, out of focus, or "
-						  "not lit by this calibration's pattern); nothing written"};
-	Status s = check_period(*c.cal, r);
+	Status s = calib::check_frame(*c.cal, r);
 	if (s)
 		s = calib::apply(*c.cal, r);
 	if (!s || dir.empty())

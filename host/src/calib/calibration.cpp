@@ -1,6 +1,7 @@
 #include "calib/calibration.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <cstring>
 #include <ctime>
@@ -180,6 +181,46 @@ Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &pro
 		return {Error::Internal, "render_pattern: profile has " + std::to_string(profile.size()) +
 						 " bytes, the pattern needs " + std::to_string(3 * len)};
 	return fringe::render_pattern(pat, profile.empty() ? nullptr : profile.data(), out);
+}
+
+// A frame of another pattern (another period, same De Bruijn sequence)
+// decodes "successfully" into wrong heights. Its fringes are wider or
+// narrower than the calibration's: the median spacing over every 8th line
+// must lie within kPeriodTolerance of the calibrated camera-side period.
+// Heights within a scanner's range change the period by a few per cent (the
+// shipped scenes: -5 % .. +1 %), another pattern by far more.
+constexpr double kPeriodTolerance = 0.15;
+
+static Status check_period(const Calibration &cal, const ScanResult &r)
+{
+	const cv::Mat &f = r.frame;
+	if (f.empty() || f.type() != CV_8UC3 || cal.period_q16 == 0 || cal.pattern.orientation != FRINGE_VERTICAL)
+		return Status::ok();
+	const int step = f.rows >= 64 ? 8 : 1;
+	fringe_image img{f.data, uint32_t(f.cols), uint32_t(f.rows / step), uint32_t(f.step * step),
+			 FRINGE_FMT_BGR888};
+	std::vector<uint64_t> work(fringe_estimate_period_workspace_size(img.width) / 8 + 1);
+	uint32_t p = 0;
+	if (fringe_estimate_period(&img, FRINGE_VERTICAL, work.data(), work.size() * 8, &p) != 0)
+		return Status::ok(); // too few fringes to tell; the decode itself judges them
+	const double seen = p / 65536.0, want = cal.period_q16 / 65536.0;
+	if (std::fabs(seen / want - 1.0) <= kPeriodTolerance)
+		return Status::ok();
+	char m[240];
+	std::snprintf(m, sizeof m,
+		      ": fringes %.2f px apart, the calibration's pattern gives %.2f px (%+.0f %%): a frame of "
+		      "another pattern, or the wrong calibration; nothing written",
+		      seen, want, 100.0 * (seen / want - 1.0));
+	return {Error::NoFringes, (r.source.empty() ? std::string("frame") : r.source) + m};
+}
+
+Status check_frame(const Calibration &cal, const ScanResult &r)
+{
+	if (r.decode.valid == 0)
+		return {Error::NoFringes, (r.source.empty() ? std::string("frame") : r.source) +
+						  ": no pixel could be decoded (black, saturated, out of focus, or "
+						  "not lit by this calibration's pattern); nothing written"};
+	return check_period(cal, r);
 }
 
 Status apply(const Calibration &cal, ScanResult &res)
@@ -654,8 +695,8 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		if (c.demod > FRINGE_DEMOD_THESIS)
 			return bad("out of range: demodulation " + std::to_string(c.demod));
 		if (c.model == ModelType::Geometric && !(G.h_p > 0 && G.h_c > 0 && G.B != 0))
-			return bad("out of range: geometric model with h_p = " + std::to_string(G.h_p) +
-				   " mm, h_c = " + std::to_string(G.h_c) + " mm");
+			return bad("out of range: geometric model with h_p = " + show(G.h_p) +
+				   " mm, h_c = " + show(G.h_c) + " mm");
 		if (c.model == ModelType::Geometric && !M.valid())
 			return bad("out of range: a geometric model without a camera model");
 		if (!(c.reference.model_rms_percent >= 0))

@@ -93,6 +93,10 @@ Status make_decoder(const Calibration &cal, Decoder &dec, unsigned threads = 0);
 // The projector image for a pattern and an optional profile (empty = ideal).
 Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &profile, RgbImage &out);
 
+// Whether result, decoded with cal, is a frame of cal's pattern: some pixel
+// decoded, and the fringes spaced as calibrated. Error::NoFringes if not.
+Status check_frame(const Calibration &cal, const ScanResult &result);
+
 // Fills result.height_mm (CV_32FC1, NaN where invalid) and result.points
 // (CV_32FC3 world mm, NaN where invalid or without a camera model) from
 // result.decode; updates result.decode.flags (FRINGE_PX_RANGE).
