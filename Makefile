@@ -13,6 +13,11 @@
 .DEFAULT_GOAL := all
 SHELL := /bin/bash
 
+# Every core unless told otherwise (make -jN, or MAKEFLAGS=-jN).
+ifeq ($(filter -j%,$(MAKEFLAGS)),)
+MAKEFLAGS += -j$(shell nproc 2>/dev/null || echo 1)
+endif
+
 CROSS_COMPILE ?=
 # Tools: CROSS_COMPILE prefixes the defaults; CC=clang and friends override them.
 ifeq ($(origin CC),default)
@@ -32,6 +37,14 @@ ifeq ($(CROSS_COMPILE),)
 ARCH := $(shell uname -m)
 else
 ARCH := $(patsubst %-,%,$(CROSS_COMPILE))
+endif
+# A cross build needs the cross compiler, which `make deps` installs.
+ifneq ($(CROSS_COMPILE),)
+ifeq ($(filter deps test clean help,$(MAKECMDGOALS)),)
+ifeq ($(shell command -v $(CC) 2>/dev/null),)
+$(error $(CC) not found: run `make deps CROSS_COMPILE=$(CROSS_COMPILE)` (as root) to install the cross toolchain and the target's Check)
+endif
+endif
 endif
 BUILDDIR ?= build/$(ARCH)$(if $(SANITIZE),-san)$(if $(DEBUG),-debug)
 B := $(BUILDDIR)
@@ -68,18 +81,20 @@ DEPFLAGS := -MMD -MP
 CFLAGS_LIB := -std=c99 $(OPT) $(WARN_C) -fPIC -fvisibility=hidden -DFRINGE_BUILDING \
 	-Ilibfringe/include $(SAN_FLAGS) $(EXTRA_CFLAGS)
 CFLAGS_TEST := -std=c99 $(OPT) -Wall -Wextra -Ilibfringe/include -Itests $(SAN_FLAGS) $(EXTRA_CFLAGS)
-CXXFLAGS_HOST := -std=c++17 $(OPT) $(WARN_CXX) -Ilibfringe/include -Ihost/src -I. $(SAN_FLAGS) $(EXTRA_CFLAGS)
+# -fPIC: the host library also links into the Python module (python/).
+CXXFLAGS_HOST := -std=c++17 $(OPT) -fPIC $(WARN_CXX) -Ilibfringe/include -Ihost/src -I. $(SAN_FLAGS) $(EXTRA_CFLAGS)
 LDFLAGS_SAN := $(SAN_FLAGS)
 
 # The platform the demo and the default `fringe` board use.
 PLATFORM ?= sim
 
-.PHONY: all lib host test demo bench install uninstall deps clean help tables fuzz emulated-head
+.PHONY: all lib host python test demo bench install uninstall deps clean help tables fuzz emulated-head
 
 include libfringe/module.mk
 ifeq ($(CROSS_COMPILE),)
 include platform/module.mk
 include host/module.mk
+include python/module.mk
 endif
 include tests/module.mk
 
@@ -92,7 +107,7 @@ help:
 
 ## deps: install the Debian packages this machine lacks (as root, non-interactive; lists in platform/packages/)
 deps:
-	$(Q)platform/deps.sh $(if $(CROSS_COMPILE),cross-$(ARCH),$(PLATFORM) test)
+	$(Q)platform/deps.sh $(if $(CROSS_COMPILE),cross-$(ARCH),$(PLATFORM) test python)
 
 ## clean: remove the build folder
 clean:

@@ -35,4 +35,16 @@ $(FRINGE_BIN): $(FRINGE_OBJS) $(PLATFORM_AS) $(HOST_A) $(LIB_A)
 	@mkdir -p $(@D)
 	$(Q)$(CXX) $(LDFLAGS_SAN) -o $@ $(FRINGE_OBJS) $(HOST_LINK)
 
+# The man page and the bash completion, made from the command's help texts.
+FRINGE_MAN := $(B)/share/fringe.1
+FRINGE_BASHCOMP := $(B)/share/fringe.bash
+$(FRINGE_MAN): $(FRINGE_BIN) host/apps/fringe/help_to.sh
+	@mkdir -p $(@D)
+	$(Q)bash host/apps/fringe/help_to.sh man $(FRINGE_BIN) > $@
+$(FRINGE_BASHCOMP): $(FRINGE_BIN) host/apps/fringe/help_to.sh
+	@mkdir -p $(@D)
+	$(Q)bash host/apps/fringe/help_to.sh bash $(FRINGE_BIN) > $@
+# make install (libfringe/module.mk) also installs these.
+install: $(FRINGE_BIN) $(FRINGE_MAN) $(FRINGE_BASHCOMP)
+
 -include $(HOST_OBJS:.o=.d) $(FRINGE_OBJS:.o=.d)

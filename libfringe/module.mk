@@ -33,28 +33,50 @@ LIBDIR ?= $(PREFIX)/lib
 INCLUDEDIR ?= $(PREFIX)/include
 PKGCONFIGDIR ?= $(LIBDIR)/pkgconfig
 BINDIR ?= $(PREFIX)/bin
+DATADIR ?= $(PREFIX)/share
+CMAKEDIR ?= $(LIBDIR)/cmake/libfringe
+MANDIR ?= $(DATADIR)/man
+BASHCOMPDIR ?= $(DATADIR)/bash-completion/completions
+# The CMake package finds the prefix relative to itself (relocatable).
+relpath = $(shell realpath -m --relative-to=$(1) $(2))
+CMAKE_SUBST := -e 's|@CMAKE_TO_PREFIX@|$(call relpath,$(CMAKEDIR),$(PREFIX))|' \
+	-e 's|@PREFIX_TO_LIBDIR@|$(call relpath,$(PREFIX),$(LIBDIR))|' \
+	-e 's|@PREFIX_TO_INCLUDEDIR@|$(call relpath,$(PREFIX),$(INCLUDEDIR))|' \
+	-e 's|@VERSION@|$(VERSION)|g' -e 's|@VER_MAJOR@|$(VER_MAJOR)|g'
 
 $(B)/libfringe.pc: libfringe/libfringe.pc.in $(VERSION_H)
 	@mkdir -p $(@D)
 	$(Q)sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(LIBDIR)|' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|' \
 		-e 's|@VERSION@|$(VERSION)|' $< > $@
 
-## install: install the library, headers (include/fringe/), libfringe.pc and the fringe command under DESTDIR/PREFIX
-install: lib $(if $(CROSS_COMPILE),,$(FRINGE_BIN))
-	install -d $(DESTDIR)$(LIBDIR) $(DESTDIR)$(INCLUDEDIR)/fringe $(DESTDIR)$(PKGCONFIGDIR)
+## install: install the library, headers (include/fringe/), libfringe.pc, the CMake package, the fringe command, its man page, bash completion and the sim scenes under DESTDIR/PREFIX
+install: lib
+	install -d $(DESTDIR)$(LIBDIR) $(DESTDIR)$(INCLUDEDIR)/fringe $(DESTDIR)$(PKGCONFIGDIR) $(DESTDIR)$(CMAKEDIR)
 	install -m 644 $(LIB_A) $(DESTDIR)$(LIBDIR)/
 	install -m 755 $(LIB_SO) $(DESTDIR)$(LIBDIR)/
 	ln -sf libfringe.so.$(VERSION) $(DESTDIR)$(LIBDIR)/$(LIB_SONAME)
 	ln -sf $(LIB_SONAME) $(DESTDIR)$(LIBDIR)/libfringe.so
 	install -m 644 $(LIB_HDRS) $(DESTDIR)$(INCLUDEDIR)/fringe/
 	install -m 644 $(B)/libfringe.pc $(DESTDIR)$(PKGCONFIGDIR)/
-	$(if $(CROSS_COMPILE),,install -d $(DESTDIR)$(BINDIR) && install -m 755 $(FRINGE_BIN) $(DESTDIR)$(BINDIR)/)
+	sed $(CMAKE_SUBST) libfringe/cmake/libfringe-config.cmake.in > $(DESTDIR)$(CMAKEDIR)/libfringe-config.cmake
+	sed $(CMAKE_SUBST) libfringe/cmake/libfringe-config-version.cmake.in > $(DESTDIR)$(CMAKEDIR)/libfringe-config-version.cmake
+ifeq ($(CROSS_COMPILE),)
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(BASHCOMPDIR) $(DESTDIR)$(DATADIR)/fringe
+	install -m 755 $(FRINGE_BIN) $(DESTDIR)$(BINDIR)/
+	install -m 644 $(FRINGE_MAN) $(DESTDIR)$(MANDIR)/man1/fringe.1
+	install -m 644 $(FRINGE_BASHCOMP) $(DESTDIR)$(BASHCOMPDIR)/fringe
+	rm -rf $(DESTDIR)$(DATADIR)/fringe/scenes && cp -R platform/sim/scenes $(DESTDIR)$(DATADIR)/fringe/scenes
+	find $(DESTDIR)$(DATADIR)/fringe/scenes -type d -exec chmod 755 {} + -o -type f -exec chmod 644 {} +
+endif
 
 ## uninstall: remove what install wrote
 uninstall:
 	rm -f $(DESTDIR)$(LIBDIR)/libfringe.a $(DESTDIR)$(LIBDIR)/libfringe.so* $(DESTDIR)$(PKGCONFIGDIR)/libfringe.pc
 	rm -f $(addprefix $(DESTDIR)$(INCLUDEDIR)/fringe/,$(notdir $(LIB_HDRS))) $(DESTDIR)$(BINDIR)/fringe
-	-rmdir $(DESTDIR)$(INCLUDEDIR)/fringe 2>/dev/null
+	rm -f $(DESTDIR)$(CMAKEDIR)/libfringe-config.cmake $(DESTDIR)$(CMAKEDIR)/libfringe-config-version.cmake
+	rm -f $(DESTDIR)$(MANDIR)/man1/fringe.1 $(DESTDIR)$(BASHCOMPDIR)/fringe
+	rm -rf $(DESTDIR)$(DATADIR)/fringe/scenes
+	-rmdir $(DESTDIR)$(INCLUDEDIR)/fringe $(DESTDIR)$(CMAKEDIR) $(DESTDIR)$(DATADIR)/fringe 2>/dev/null
 
 # Generated tables: the generator is checked in; `make tables` regenerates
 # and fails if the checked-in file differs.

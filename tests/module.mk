@@ -94,11 +94,13 @@ test:
 	$(Q)$(MAKE) --no-print-directory deps
 	$(Q)$(MAKE) --no-print-directory test-run
 
-test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-readme check-references check-fuzz-corpus $(if $(CROSS_COMPILE),,$(FRINGE_BIN))
-	$(Q)fail=0; for t in $(TEST_C_BINS) $(TEST_CXX_BINS); do \
-		echo "== $$t"; (cd tests && $(EXEC) ../$$t) || { echo "FAILED: $$t"; fail=1; }; done; \
+test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-readme check-references check-fuzz-corpus $(if $(CROSS_COMPILE),,$(FRINGE_BIN)) $(if $(CROSS_COMPILE)$(SANITIZE),,python)
+	$(Q)fail=0; for t in $(abspath $(TEST_C_BINS) $(TEST_CXX_BINS)); do \
+		echo "== $$t"; (cd tests && $(EXEC) $$t) || { echo "FAILED: $$t"; fail=1; }; done; \
 	$(if $(CROSS_COMPILE),,for s in $(E2E_SCRIPTS); do echo "== $$s"; \
 		FRINGE=$(abspath $(FRINGE_BIN)) BUILD=$(abspath $(B)) SAN_FLAGS="$(SAN_FLAGS)" SANITIZE="$(SANITIZE)" bash $$s || { echo "FAILED: $$s"; fail=1; }; done;) \
+	$(if $(CROSS_COMPILE)$(SANITIZE),,echo "== python/tests"; \
+		$(MAKE) --no-print-directory test-python || { echo "FAILED: python/tests"; fail=1; };) \
 	[ $$fail = 0 ] && echo "test: all passed ($(ARCH))"
 
 .PHONY: test-run check-nomalloc check-headers check-readme check-references
@@ -108,9 +110,9 @@ test-run: $(TEST_C_BINS) $(TEST_CXX_BINS) check-nomalloc check-headers check-rea
 # --- valgrind: the core suites, unforked, leak-checked -------------------------
 ## valgrind: run the core's Check suites under valgrind (memcheck, leaks are errors)
 valgrind: $(TEST_C_BINS)
-	$(Q)fail=0; for t in $(TEST_C_BINS); do echo "== valgrind $$t"; \
+	$(Q)fail=0; for t in $(abspath $(TEST_C_BINS)); do echo "== valgrind $$t"; \
 		(cd tests && CK_FORK=no FRINGE_QUICK=1 valgrind -q --error-exitcode=99 --leak-check=full \
-			--errors-for-leak-kinds=definite ../$$t) || { echo "FAILED: valgrind $$t"; fail=1; }; done; \
+			--errors-for-leak-kinds=definite $$t) || { echo "FAILED: valgrind $$t"; fail=1; }; done; \
 	[ $$fail = 0 ] && echo "valgrind: clean"
 .PHONY: valgrind
 

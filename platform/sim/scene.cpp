@@ -3,6 +3,8 @@
 #include <cmath>
 #include <exception>
 #include <fstream>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -479,10 +481,33 @@ Status validate(const Scene &sc)
 	return Status::ok();
 }
 
+// The shipped scenes are installed under <prefix>/share/fringe/scenes (make
+// install); the installed fringe is <prefix>/bin/fringe. A relative scene
+// path that does not exist as given ("platform/sim/scenes/plane_0.yaml" or
+// "plane_0.yaml") is looked up there, so the examples of the help texts work
+// outside the repository.
+std::string installed_scene(const std::string &path)
+{
+	struct stat st;
+	if (path.empty() || path[0] == '/' || stat(path.c_str(), &st) == 0)
+		return path;
+	char exe[4096];
+	ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+	if (n <= 0)
+		return path;
+	exe[n] = '\0';
+	const std::string share = dir_of(dir_of(exe)) + "/share/fringe/scenes/";
+	const std::string prefix = "platform/sim/scenes/";
+	std::string rel = path.compare(0, prefix.size(), prefix) == 0 ? path.substr(prefix.size()) : path;
+	std::string cand = share + rel;
+	return stat(cand.c_str(), &st) == 0 ? cand : path;
+}
+
 } // namespace
 
-Status load_scene(const std::string &path, Scene &out)
+Status load_scene(const std::string &given, Scene &out)
 {
+	const std::string path = installed_scene(given);
 	Scene sc;
 	sc.name = stem_of(path);
 	sc.path = path;
