@@ -1,5 +1,6 @@
 #include "cli.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -39,8 +40,8 @@ static Status parse_number(const std::map<std::string, std::string> &opts, const
 	if (it->second.empty() || *end != '\0' || errno != 0 || !finite)
 		return {Error::Usage, "--" + key + ": '" + it->second + "' is not " + what};
 	if (v < lo || v > hi)
-		return {Error::Usage, "--" + key + ": " + it->second + " is out of range [" + std::to_string(lo) + ", " +
-					      std::to_string(hi) + "]"};
+		return {Error::Usage, "--" + key + ": " + it->second + " is out of range [" + show(double(lo)) + ", " +
+					      show(double(hi)) + "]"};
 	out = v;
 	return Status::ok();
 }
@@ -57,6 +58,37 @@ Status Args::integer(const std::string &key, long def, long lo, long hi, long &o
 				  [](const char *s, char **e) { return std::strtol(s, e, 10); }, out);
 }
 
+// Edit distance (insertions, deletions, substitutions, adjacent swaps).
+static size_t distance(const std::string &a, const std::string &b)
+{
+	std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+	for (size_t i = 0; i <= a.size(); i++)
+		d[i][0] = i;
+	for (size_t j = 0; j <= b.size(); j++)
+		d[0][j] = j;
+	for (size_t i = 1; i <= a.size(); i++)
+		for (size_t j = 1; j <= b.size(); j++) {
+			d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] != b[j - 1])});
+			if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+				d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+		}
+	return d[a.size()][b.size()];
+}
+
+std::string closest(const std::string &word, const std::vector<std::string> &names)
+{
+	std::string best;
+	size_t best_d = std::max<size_t>(1, std::min<size_t>(3, word.size() / 3)) + 1; // at most 1..3 edits
+	for (const auto &n : names) {
+		size_t d = n.compare(0, word.size(), word) == 0 && word.size() >= 3 ? 1 : distance(word, n);
+		if (d < best_d) {
+			best_d = d;
+			best = n;
+		}
+	}
+	return best;
+}
+
 Status Args::only(const std::vector<std::string> &known, const std::vector<const std::vector<std::string> *> &also) const
 {
 	for (const auto &kv : opts_) {
@@ -66,8 +98,15 @@ Status Args::only(const std::vector<std::string> &known, const std::vector<const
 		for (const auto *list : also)
 			for (const auto &k : *list)
 				ok = ok || k == kv.first;
-		if (!ok)
-			return {Error::Usage, "unknown option --" + kv.first + " (see fringe " + command + " --help)"};
+		if (!ok) {
+			std::vector<std::string> names = known;
+			for (const auto *list : also)
+				names.insert(names.end(), list->begin(), list->end());
+			std::string near = closest(kv.first, names);
+			return {Error::Usage, "unknown option --" + kv.first +
+						      (near.empty() ? "" : " (did you mean --" + near + "?)") + " (see fringe " +
+						      command + " --help)"};
+		}
 	}
 	return Status::ok();
 }
@@ -100,6 +139,25 @@ Status parse(int argc, char **argv, Args &out)
 			out.help = true;
 			continue;
 		}
+		// Short options: -q, -v (flags), -o DIR, -j N (--threads); "-oDIR" and "-j4" too.
+		if (a.size() >= 2 && a[0] == '-' && a[1] != '-') {
+			const char c = a[1];
+			if ((c == 'q' || c == 'v') && a.size() == 2) {
+				(c == 'q' ? out.quiet : out.verbose) = true;
+				continue;
+			}
+			if (c == 'o' || c == 'j') {
+				const std::string key = c == 'o' ? "out" : "threads";
+				if (a.size() > 2) {
+					out.opts_[key] = a.substr(2);
+				} else if (i + 1 < argc) {
+					out.opts_[key] = argv[++i];
+				} else {
+					return {Error::Usage, "option -" + std::string(1, c) + " (--" + key + ") needs a value"};
+				}
+				continue;
+			}
+		}
 		if (a.size() > 2 && a[0] == '-' && a[1] == '-') {
 			std::string key = a.substr(2), value;
 			size_t eq = key.find('=');
@@ -131,7 +189,7 @@ Status parse(int argc, char **argv, Args &out)
 			continue;
 		}
 		if (a.size() > 1 && a[0] == '-')
-			return {Error::Usage, "unknown option " + a};
+			return {Error::Usage, "unknown option " + a + " (short options: -h -q -v -o DIR -j N)"};
 		out.positional.push_back(a);
 	}
 	return Status::ok();

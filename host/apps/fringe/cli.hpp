@@ -19,6 +19,9 @@ public:
 	std::string command;
 	std::vector<std::string> positional;
 	bool json = false, quiet = false, verbose = false, help = false;
+	// Set by a command that printed its own --json summary of a failure (with
+	// ok, error and exit), so that main prints no second object.
+	mutable bool json_written = false;
 
 	bool has(const std::string &key) const { return opts_.count(key) != 0; }
 	std::string str(const std::string &key, const std::string &def = "") const;
@@ -34,8 +37,14 @@ public:
 	std::vector<std::string> flags_; // options given without a value
 };
 
-// Parses argv[1..]; "fringe <command> [options] [positionals]".
+// Parses argv[1..]; "fringe <command> [options] [positionals]". Short
+// options: -h (--help), -q (--quiet), -v (--verbose), -o DIR (--out), -j N
+// (--threads).
 Status parse(int argc, char **argv, Args &out);
+
+// The name in names nearest to word (a prefix, or a few edits away), or ""
+// when none is near: for "did you mean".
+std::string closest(const std::string &word, const std::vector<std::string> &names);
 
 struct Command {
 	const char *name;

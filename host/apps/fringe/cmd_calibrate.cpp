@@ -12,6 +12,7 @@
 
 #include "calib/calibrate.hpp"
 #include "calib_common.hpp"
+#include "io/atomic_file.hpp"
 #include "boards.hpp"
 #include "cli.hpp"
 #include "io/image_file.hpp"
@@ -337,7 +338,9 @@ Status run(const Args &a)
 	calib::CalibrateReport rep;
 	if (!(s = calib::calibrate(*pat, camera, cw, chh, ref, steps, opt, cal, rep)))
 		return s;
-	if (!(s = calib::save(cal, a.str("out"))))
+	// The file's folder is created if missing, as every command's --out is.
+	const std::string out = a.str("out"), out_dir = out.substr(0, out.rfind('/') + 1);
+	if ((!out_dir.empty() && !(s = ensure_dir(out_dir))) || !(s = calib::save(cal, out)))
 		return s;
 
 	// Report.

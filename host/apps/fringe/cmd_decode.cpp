@@ -123,14 +123,17 @@ Status run(const Args &a)
 	}
 	if (frames.size() > 1 && !a.quiet)
 		std::fprintf(stderr, "\n");
-	j.end_array().integer("decoded", ok).integer("failed", long(frames.size()) - ok).end_object();
+	if (!last && frames.size() > 1)
+		last = Status(last.code(), std::to_string(frames.size() - size_t(ok)) + " of " +
+						   std::to_string(frames.size()) + " frames failed; last: " + last.message());
+	j.end_array().integer("decoded", ok).integer("failed", long(frames.size()) - ok).boolean("ok", last.is_ok());
+	if (!last)
+		j.str("error", last.message()).integer("exit", last.exit_code());
+	j.end_object();
 	if (a.json)
 		std::printf("%s\n", j.text().c_str());
-	if (!last)
-		return frames.size() == 1 ? last : Status(last.code(), std::to_string(frames.size() - size_t(ok)) +
-										   " of " + std::to_string(frames.size()) +
-										   " frames failed; last: " + last.message());
-	return Status::ok();
+	a.json_written = a.json;
+	return last;
 }
 
 } // namespace

@@ -115,9 +115,13 @@ Status run(const Args &a)
 	j.begin_object().str("board", board.name).integer("frames", n).num("seconds", secs);
 	j.num("fps", n / std::max(secs, 1e-9)).num("latency_median_ms", med);
 	j.integer("dropped", long(dropped)).integer("stale", long(stale)).integer("no_fringes", no_fringes);
-	j.integer("written", written_sets).boolean("ok", s.is_ok()).end_object();
+	j.integer("written", written_sets).boolean("ok", s.is_ok());
+	if (!s)
+		j.str("error", s.context("stream").message()).integer("exit", s.exit_code());
+	j.end_object();
 	if (a.json)
 		std::printf("%s\n", j.text().c_str());
+	a.json_written = a.json;
 	char line[200];
 	std::snprintf(line, sizeof line,
 		      "stream: %ld frames in %.1f s (%.1f fps), median latency %.0f ms, %lu dropped, %lu stale, %ld without fringes",

@@ -7,14 +7,16 @@ namespace {
 // Captures with the calibration's pattern until the frame and its decode
 // pass the checks (or attempts run out).
 Status accepted_capture(const CalibrateStep &step, const Calibration &cal, const CalibrateOptions &opt,
-			const std::string &prompt, cv::Mat &frame, DecodeResult &dec, cv::Mat &phase, CaptureCheck &chk)
+			const std::string &prompt, bool prompt_first, cv::Mat &frame, DecodeResult &dec, cv::Mat &phase,
+			CaptureCheck &chk)
 {
 	RgbImage img;
 	Status s = render_pattern(cal.pattern, cal.profile, img);
 	if (!s)
 		return s;
 	for (int attempt = 1;; attempt++) {
-		if (opt.prompt && !(s = opt.prompt(prompt)))
+		// prompt_first false: the target is already in place (asked for before).
+		if (opt.prompt && (prompt_first || attempt > 1) && !(s = opt.prompt(prompt)))
 			return s;
 		s = step.capture(img, frame);
 		if (!s)
@@ -63,7 +65,7 @@ Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t 
 		return s.context("reference plane");
 	if (!(s = measure_decode_setup(frame, cal, rep.setup, opt.limits)))
 		return s.context("reference plane");
-	log("reference plane: camera period " + std::to_string(rep.setup.period_px) + " px");
+	log("reference plane: camera period " + show(rep.setup.period_px) + " px");
 	// 2. Compensation on the same plane.
 	if (opt.compensate) {
 		s = compensate(reference.capture, cal, opt.comp, rep.comp, opt.on_iteration);
@@ -78,7 +80,8 @@ Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t 
 	DecodeResult dec;
 	cv::Mat phase;
 	CalibrateStep ref_again = reference;
-	if (!(s = accepted_capture(ref_again, cal, opt, ref_prompt, frame, dec, phase, rep.reference_check)))
+	if (!(s = accepted_capture(ref_again, cal, opt, ref_prompt, false, frame, dec, phase,
+				   rep.reference_check)))
 		return s.context("reference plane");
 	if (!(s = set_reference(cal, phase, opt.compact_max_percent)))
 		return s;
@@ -92,9 +95,9 @@ Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t 
 	cv::Mat ref = cal.reference_fringes();
 	for (const CalibrateStep &t : targets) {
 		std::string prompt = t.target.plane ? "place the plane at " : "place the object of height ";
-		prompt += std::to_string(t.target.height_mm) + " mm: " + t.target.name;
+		prompt += show(t.target.height_mm) + " mm: " + t.target.name;
 		CaptureCheck chk;
-		if (!(s = accepted_capture(t, cal, opt, prompt, frame, dec, phase, chk)))
+		if (!(s = accepted_capture(t, cal, opt, prompt, true, frame, dec, phase, chk)))
 			return s;
 		rep.target_checks.push_back(chk);
 		HeightTarget h_t;

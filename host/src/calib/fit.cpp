@@ -359,7 +359,7 @@ Status fit_geometric(const cv::Mat &ref_phase, const CameraModel &camera, const 
 	}
 	if (!(th(1) > 0) || !(th(2) > 0) || !th.allFinite())
 		return {Error::Calibration, "the geometric fit gave a projector or camera below the plane (h_p = " +
-						    std::to_string(1 / th(1)) + " mm, h_c = " + std::to_string(1 / th(2)) +
+						    show(1 / th(1)) + " mm, h_c = " + show(1 / th(2)) +
 						    " mm): check the known height and its sign"};
 	m.h_p = 1.0 / th(1);
 	m.h_c = 1.0 / th(2);
@@ -381,8 +381,8 @@ Status fit_geometric(const cv::Mat &ref_phase, const CameraModel &camera, const 
 		m.target_rms_mm[t] = cnt[t] ? std::sqrt(m.target_rms_mm[t] / cnt[t]) : kNaN;
 		if (!(m.target_rms_mm[t] < std::max(1.0, 0.05 * std::abs(targets[t].height_mm))))
 			return {Error::Calibration, "target " + targets[t].name + " does not fit a height of " +
-							    std::to_string(targets[t].height_mm) + " mm (residual " +
-							    std::to_string(m.target_rms_mm[t]) +
+							    show(targets[t].height_mm) + " mm (residual " +
+							    show(m.target_rms_mm[t]) +
 							    " mm RMS): check the known height and its sign"};
 	}
 	out = m;

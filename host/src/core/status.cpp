@@ -1,5 +1,7 @@
 #include "core/status.hpp"
 
+#include <cstdio>
+
 namespace fringe {
 
 const char *error_name(Error e)
@@ -18,6 +20,13 @@ const char *error_name(Error e)
 	case Error::Internal: return "internal";
 	}
 	return "unknown";
+}
+
+std::string show(double v)
+{
+	char b[32];
+	std::snprintf(b, sizeof b, "%.6g", v);
+	return b;
 }
 
 } // namespace fringe

@@ -49,4 +49,8 @@ private:
 	std::string message_;
 };
 
+// A number for a message: at most 6 significant digits, no trailing zeros
+// ("10", "0.25", "1280.5"), where std::to_string gives "10.000000".
+std::string show(double v);
+
 } // namespace fringe

@@ -118,7 +118,7 @@ Status estimate_colour(const cv::Mat &frame, const DecodeResult &dec, const Colo
 			period = p;
 	}
 	if (!(period >= 2 && period < 4096))
-		return {Error::BadInput, "colour: absurd fringe period " + std::to_string(period) + " px"};
+		return {Error::BadInput, "colour: absurd fringe period " + show(period) + " px"};
 	const int half = std::max(1, static_cast<int>(std::lround(period / 2)));
 	colour.create(frame.size(), CV_8UC3);
 	const bool rows = axis == CodingAxis::Rows;
