@@ -328,20 +328,53 @@ START_TEST(ply_organised)
 	ScanResult r = synthetic(48, 32);
 	std::string d = tmpdir();
 	cv::Mat colour = r.frame;
+	size_t valid = 0;
+	for (int y = 0; y < 32; y++)
+		for (int x = 0; x < 48; x++)
+			valid += std::isfinite(r.points.at<cv::Vec3f>(y, x)[2]);
+	ck_assert(valid > 0 && valid < 48u * 32u);
 	for (int ascii = 0; ascii < 2; ascii++) {
+		// organised_nan: every pixel a vertex, NaN where invalid.
 		PlyOptions o;
-		o.organised = true;
+		o.organised = o.organised_nan = true;
 		o.ascii = ascii;
 		o.quality = true;
 		size_t n = 0;
 		ck_assert(write_ply(d + "/o.ply", r.points, colour, r.decode.quality, o, &n).is_ok());
 		ck_assert_uint_eq(n, 48u * 32u);
 		std::string text = slurp(d + "/o.ply");
-		ck_assert(text.find("\ncomment organised 48 32\n") < text.find("end_header"));
+		ck_assert(text.find("\nobj_info num_cols 48\nobj_info num_rows 32\n") < text.find("end_header"));
 		std::string props;
 		std::vector<Vertex> v = parse_dump(independent_read(d + "/o.ply"), props);
 		ck_assert_uint_eq(v.size(), 48u * 32u);
 		expect_vertices(v, r, colour, true, true);
+	}
+	{
+		// organised: the valid vertices (no NaN), then the range grid:
+		// per pixel a count byte (0 or 1) and, for 1, the vertex index.
+		PlyOptions o;
+		o.organised = true;
+		size_t n = 0;
+		ck_assert(write_ply(d + "/g.ply", r.points, colour, cv::Mat(), o, &n).is_ok());
+		ck_assert_uint_eq(n, valid);
+		std::string text = slurp(d + "/g.ply");
+		size_t hdr = text.find("end_header\n") + 11;
+		ck_assert(text.find("\nelement range_grid 1536\nproperty list uchar int vertex_indices\n") < hdr);
+		ck_assert(text.find("\nobj_info num_cols 48\nobj_info num_rows 32\n") < hdr);
+		ck_assert_uint_eq(text.size(), hdr + valid * 15 + 48u * 32u + 4 * valid);
+		const unsigned char *g = reinterpret_cast<const unsigned char *>(text.data()) + hdr + valid * 15;
+		uint32_t next = 0;
+		for (int y = 0; y < 32; y++)
+			for (int x = 0; x < 48; x++) {
+				const bool ok = std::isfinite(r.points.at<cv::Vec3f>(y, x)[2]);
+				ck_assert_uint_eq(*g++, ok ? 1u : 0u);
+				if (ok) {
+					uint32_t idx = uint32_t(g[0]) | uint32_t(g[1]) << 8 | uint32_t(g[2]) << 16 |
+						       uint32_t(g[3]) << 24;
+					ck_assert_uint_eq(idx, next++);
+					g += 4;
+				}
+			}
 	}
 	// Wrong planes are refused.
 	PlyOptions o;
@@ -352,6 +385,44 @@ START_TEST(ply_organised)
 	ck_assert_int_eq(static_cast<int>(encode_ply(r.points, cv::Mat(), cv::Mat(), o, bytes).code()),
 			 static_cast<int>(Error::BadInput));
 	rm_rf(d);
+}
+END_TEST
+
+// A 20 x 10 grid, 1 mm apart, z = 0 on the left half and 30 mm (a step)
+// on the right, one invalid pixel: no triangle touches the invalid pixel or
+// spans the step, every face faces up, vertex normals are unit length.
+START_TEST(mesh_from_grid)
+{
+	const int w = 20, h = 10;
+	cv::Mat pts(h, w, CV_32FC3);
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++)
+			pts.at<cv::Vec3f>(y, x) = cv::Vec3f(float(x), float(-y), x < 10 ? 0.f : 30.f);
+	const float nan = std::numeric_limits<float>::quiet_NaN();
+	pts.at<cv::Vec3f>(4, 4) = cv::Vec3f(nan, nan, nan);
+	Mesh m;
+	ck_assert(make_mesh(pts, cv::Mat(), MeshOptions(), m).is_ok());
+	// Per side 9 x 9 cells x 2, minus the 4 cells around (4, 4) that lose a corner (one triangle each).
+	ck_assert_uint_eq(m.faces.size(), 2 * 9 * 9 * 2 - 4);
+	ck_assert_uint_eq(m.dropped, 2 * 9); // the 9 cells across the step
+	ck_assert_uint_eq(m.vertices.size(), size_t(w * h - 1));
+	ck_assert(std::fabs(m.spacing_mm - 1) < 1e-6);
+	for (const cv::Vec3i &f : m.faces) {
+		float z0 = m.vertices[size_t(f[0])][2];
+		cv::Vec3d a(m.vertices[size_t(f[0])]), b(m.vertices[size_t(f[1])]), c(m.vertices[size_t(f[2])]);
+		ck_assert((b - a).cross(c - a)[2] > 0);
+		for (int i = 0; i < 3; i++)
+			ck_assert(m.vertices[size_t(f[i])][2] == z0 && m.pixel[size_t(f[i])] != 4 * w + 4);
+	}
+	for (const cv::Vec3f &n : m.normals)
+		ck_assert(std::fabs(cv::norm(n) - 1) < 1e-6 && n[2] > 0.999f);
+	const std::string stl = encode_mesh_stl(m), ply = encode_mesh_ply(m);
+	ck_assert_uint_eq(stl.size(), 84 + 50 * m.faces.size());
+	ck_assert(ply.find("element face " + std::to_string(m.faces.size()) + "\n") != std::string::npos);
+	ck_assert_uint_eq(ply.size() - (ply.find("end_header\n") + 11), m.vertices.size() * 24 + m.faces.size() * 13);
+	// Nothing valid: NoFringes.
+	cv::Mat none(h, w, CV_32FC3, cv::Scalar(nan, nan, nan));
+	ck_assert(make_mesh(none, cv::Mat(), MeshOptions(), m).code() == Error::NoFringes);
 }
 END_TEST
 
@@ -719,16 +790,16 @@ START_TEST(write_outputs_full_set)
 	std::vector<std::string> written;
 	OutputSummary sum;
 	ck_assert(write_outputs(r, o, d, &written, &sum).is_ok());
-	const char *names[] = {"height.png", "height.tiff", "mask.png", "cloud.ply", "preview.png",
-			       "profile_row10.csv", "profile_row10.png", "profile_line_0_0_95_63.csv",
+	const char *names[] = {"height.png", "height.tiff", "mask.png", "cloud.ply", "mesh.ply", "mesh.stl",
+			       "preview.png", "profile_row10.csv", "profile_row10.png", "profile_line_0_0_95_63.csv",
 			       "profile_line_0_0_95_63.png", "report.png"};
-	ck_assert_uint_eq(written.size(), 10);
-	for (size_t i = 0; i < 10; i++) {
+	ck_assert_uint_eq(written.size(), 12);
+	for (size_t i = 0; i < 12; i++) {
 		const std::string want = d + "/" + names[i];
 		ck_assert_str_eq(written[i].c_str(), want.c_str());
 		ck_assert(exists(written[i]));
 	}
-	ck_assert_uint_eq(list_dir(d).size(), 10); // no temporary files left
+	ck_assert_uint_eq(list_dir(d).size(), 12); // no temporary files left
 	ck_assert(sum.ply_colour);
 	ck_assert_uint_eq(sum.vertices, static_cast<size_t>(cv::countNonZero(r.height_mm == r.height_mm)));
 	std::string props;
@@ -823,6 +894,7 @@ static Suite *outputs_suite()
 	tcase_set_timeout(ply, 60);
 	tcase_add_test(ply, ply_binary_ascii_agree_with_independent_reader);
 	tcase_add_test(ply, ply_organised);
+	tcase_add_test(ply, mesh_from_grid);
 	suite_add_tcase(s, ply);
 	TCase *img = tcase_create("height images");
 	tcase_add_test(img, png_crc_known_value);

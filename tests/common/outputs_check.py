@@ -124,6 +124,37 @@ def read_ply(path):
     return props, np.stack(cols, axis=1), comments
 
 
+def read_range_grid(path):
+    """A binary PLY with a range_grid element: (vertex structured array, grid
+    as the vertex index per pixel or -1, header lines)."""
+    data = Path(path).read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode("ascii").split("\n")
+    types = {"float": "<f4", "uchar": "u1"}
+    fields, counts, el = [], {}, None
+    for ln in header:
+        w = ln.split()
+        if w[:1] == ["element"]:
+            el = w[1]
+            counts[el] = int(w[2])
+        elif w[:1] == ["property"] and el == "vertex":
+            fields.append((w[2], types[w[1]]))
+    v = np.frombuffer(data, np.dtype(fields), counts.get("vertex", 0), end)
+    if "range_grid" not in counts:
+        return v, None, header
+    at = end + v.nbytes
+    grid = np.full(counts["range_grid"], -1, np.int64)
+    for i in range(counts["range_grid"]):
+        n = data[at]
+        at += 1
+        if n:
+            grid[i] = int.from_bytes(data[at:at + 4], "little")
+            at += 4 * n
+    if at != len(data):
+        raise ValueError("%s: %d bytes after the range grid" % (path, len(data) - at))
+    return v, grid, header
+
+
 def ply_dump(path):
     """The independent reader as a program: tests/common/ply_dump.py's output."""
     r = subprocess.run(["/usr/bin/python3", str(HERE / "ply_dump.py"), str(path)], capture_output=True, text=True)
@@ -180,14 +211,18 @@ def main():
         ok(same, "ASCII and binary cloud.ply agree: same properties, %d vertices, identical float32 values" % len(ra))
 
     if "--organised" in opt:
-        po, ro, com = read_ply(Path(opt["--organised"]) / "cloud.ply")
-        ok("comment organised %d %d" % (W, H) in com, "organised cloud.ply: comment organised %d %d" % (W, H))
-        ok(len(ro) == W * H, "organised cloud.ply: %d vertices = W * H" % len(ro))
-        if len(ro) == W * H:
-            zo = ro[:, 2].reshape(H, W).astype(np.float32)
-            ok(np.array_equal(np.isfinite(zo), fin), "organised: NaN exactly where height.tiff is NaN")
-            ok(np.array_equal(zo[fin], h[fin]), "organised: vertex y * W + x has z = height.tiff(x, y)")
-            ok(np.array_equal(ro[np.isfinite(ro[:, 2])], rows), "organised minus its NaN vertices = the plain cloud")
+        # The Stanford range grid (meshio does not know the element; read it here).
+        vo, grid, header = read_range_grid(Path(opt["--organised"]) / "cloud.ply")
+        ok("obj_info num_cols %d" % W in header and "obj_info num_rows %d" % H in header,
+           "organised cloud.ply: obj_info num_cols %d, num_rows %d" % (W, H))
+        ok(grid is not None and len(grid) == W * H, "organised cloud.ply: a range_grid of W * H entries")
+        ok(np.isfinite(vo["z"]).all(), "organised cloud.ply: no NaN vertex")
+        if grid is not None and len(grid) == W * H:
+            g = grid.reshape(H, W)
+            ok(np.array_equal(g >= 0, fin), "organised: a grid entry exactly where height.tiff is finite")
+            ok(np.array_equal(vo["z"][g[fin]], h[fin]), "organised: the grid's vertex of (x, y) has z = height.tiff(x, y)")
+            ro = np.stack([vo[k].astype(np.float64) for k in vo.dtype.names], axis=1)
+            ok(np.array_equal(ro, rows), "organised vertices = the plain cloud")
 
     # height.png: 16 bit with scale and offset in tEXt, within scale / 2 of the TIFF.
     p, depth, text = read_png(d / "height.png")

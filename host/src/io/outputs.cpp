@@ -17,17 +17,20 @@ const std::vector<std::string> &output_option_keys()
 const char *output_options_help()
 {
 	return "Output options:\n"
-	       "  --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff,\n"
-	       "                    mask, preview, report, all, none (default ply,png16,tiff,mask,preview)\n"
+	       "  --outputs LIST    comma-separated: ply, ply-ascii, organised, organised-nan, normals,\n"
+	       "                    quality, mesh, png16, tiff, mask, preview, report, all, none\n"
+	       "                    (default ply,png16,tiff,mask,preview)\n"
 	       "  --profile SPECS   cross sections: row:Y, col:X, line:X0,Y0,X1,Y1 (px); several\n"
 	       "                    separated by ';' or spaces\n"
 	       "  --png-scale MM    height.png step in mm (default automatic: 1, 2 or 5 x 10^k)\n"
 	       "  --png-offset MM   height.png offset in mm (default automatic)\n"
 	       "  --range LO:HI     preview colour range in mm (default 0.5 to 99.5 percentile)\n"
 	       "  --ascii           cloud.ply in ASCII (same as ply-ascii in --outputs)\n"
-	       "  --organised       cloud.ply organised: every pixel, NaN where invalid\n"
+	       "  --organised       cloud.ply organised: the pixel grid as a range_grid element (Stanford,\n"
+	       "                    PCL); organised-nan in --outputs: every pixel a vertex, NaN where invalid\n"
 	       "Files: height.png (height_mm = offset_mm + value * scale_mm, 0 invalid, both in tEXt),\n"
-	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, preview.png,\n"
+	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, mesh.ply and mesh.stl (triangles\n"
+	       "  of the pixel grid, none across depth edges, vertex normals), preview.png,\n"
 	       "  profile_<name>.csv/.png, report.png\n";
 }
 
@@ -64,7 +67,7 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 		std::vector<std::string> items = split(it->second, ",");
 		if (items.empty())
 			return {Error::Usage, "--outputs needs a list (for example ply,png16,preview)"};
-		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = false;
+		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.mesh = o.ply_normals = false;
 		o.ply_opt = PlyOptions();
 		for (const std::string &i : items) {
 			if (i == "ply") {
@@ -73,6 +76,12 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 				o.ply = o.ply_opt.ascii = true;
 			} else if (i == "organised" || i == "organized") {
 				o.ply = o.ply_opt.organised = true;
+			} else if (i == "organised-nan" || i == "organized-nan") {
+				o.ply = o.ply_opt.organised = o.ply_opt.organised_nan = true;
+			} else if (i == "normals") {
+				o.ply = o.ply_normals = true;
+			} else if (i == "mesh") {
+				o.mesh = true;
 			} else if (i == "quality") {
 				o.ply = o.ply_opt.quality = true;
 			} else if (i == "png16" || i == "png") {
@@ -86,13 +95,13 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 			} else if (i == "report") {
 				o.report = true;
 			} else if (i == "all") {
-				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = true;
+				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.mesh = true;
 			} else if (i == "none") {
 				// nothing (profiles only, for example)
 			} else {
 				return {Error::Usage, "--outputs: unknown output '" + i +
-							      "' (known: ply, ply-ascii, organised, quality, png16, tiff, "
-							      "mask, preview, report, all, none)"};
+							      "' (known: ply, ply-ascii, organised, organised-nan, normals, quality, "
+							      "mesh, png16, tiff, mask, preview, report, all, none)"};
 			}
 		}
 	}
@@ -134,9 +143,25 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 	return Status::ok();
 }
 
+// Colour of the points: the result's plane, else estimated from the frame,
+// else the frame itself (no fringes to estimate from), else none.
+static cv::Mat result_colour(const ScanResult &r, const OutputOptions &opt)
+{
+	cv::Mat colour = r.colour;
+	if (colour.empty() && !r.frame.empty() && r.frame.type() == CV_8UC3 && r.frame.size() == r.points.size()) {
+		if (!estimate_colour(r.frame, r.decode, opt.colour, colour))
+			colour = r.frame;
+	}
+	if (!colour.empty() && colour.size() != r.points.size())
+		colour.release();
+	return colour;
+}
+
 Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::string &dir,
 		     std::vector<std::string> *written, OutputSummary *summary)
 {
+	Mesh mesh;     // made once for normals in cloud.ply and for the mesh files
+	cv::Mat colour; // made once for cloud.ply and the mesh
 	OutputSummary sum;
 	Status s = ensure_dir(dir);
 	if (!s)
@@ -165,21 +190,30 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 			return s;
 		done(d + "/mask.png");
 	}
+	if (opt.ply || opt.mesh)
+		colour = result_colour(r, opt);
 	if (opt.ply) {
-		// Colour: the result's plane, else estimated from the frame, else
-		// the frame itself (no fringes to estimate from), else none.
-		cv::Mat colour = r.colour;
-		if (colour.empty() && !r.frame.empty() && r.frame.type() == CV_8UC3 &&
-		    r.frame.size() == r.points.size()) {
-			if (!estimate_colour(r.frame, r.decode, opt.colour, colour))
-				colour = r.frame;
-		}
-		if (!colour.empty() && colour.size() != r.points.size())
-			colour.release();
 		sum.ply_colour = !colour.empty();
-		if (!(s = write_ply(d + "/cloud.ply", r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices)))
+		cv::Mat normals;
+		if (opt.ply_normals || opt.mesh) {
+			if (!(s = make_mesh(r.points, colour, opt.mesh_opt, mesh)))
+				return s;
+			if (opt.ply_normals)
+				normals = pixel_normals(mesh, r.points.cols, r.points.rows);
+		}
+		if (!(s = write_ply(d + "/cloud.ply", r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices,
+				    normals)))
 			return s;
 		done(d + "/cloud.ply");
+	}
+	if (opt.mesh) {
+		if (mesh.faces.empty() && !(s = make_mesh(r.points, colour, opt.mesh_opt, mesh)))
+			return s;
+		if (!(s = write_mesh(d + "/mesh.ply", d + "/mesh.stl", mesh)))
+			return s;
+		done(d + "/mesh.ply");
+		done(d + "/mesh.stl");
+		sum.faces = mesh.faces.size();
 	}
 	if (opt.preview) {
 		height_range(r.height_mm, opt.preview_opt, sum.preview_lo, sum.preview_hi);

@@ -4,16 +4,18 @@
 //   height.tiff           32-bit float height, mm, NaN invalid
 //   mask.png              255 valid, 0 invalid
 //   cloud.ply             point cloud (ply.hpp): binary, or ASCII; valid points or organised
+//   mesh.ply, mesh.stl    triangle mesh of the pixel grid with vertex normals (mesh.hpp)
 //   preview.png           false-colour height with a colour bar in mm (preview.hpp)
 //   profile_<name>.csv    cross sections (profile.hpp), one pair per --profile
 //   profile_<name>.png
 //   report.png            stage-by-stage report (report.hpp; needs a decode with stages)
 //
 // Command-line options (values as given to the CLI, parsed by parse_output_options):
-//   --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff, mask,
-//                     preview, report, all, none (default: ply,png16,tiff,mask,preview).
-//                     ply-ascii, organised and quality imply ply; all = every file but
-//                     ply-ascii/organised/quality.
+//   --outputs LIST    comma-separated: ply, ply-ascii, organised, organised-nan, normals,
+//                     quality, mesh, png16, tiff, mask, preview, report, all, none (default:
+//                     ply,png16,tiff,mask,preview). ply-ascii, organised, organised-nan,
+//                     normals and quality imply ply; all = every file but
+//                     ply-ascii/organised/normals/quality.
 //   --profile SPECS   row:Y, col:X or line:X0,Y0,X1,Y1 (px), several separated by ';' or
 //                     spaces: --profile "row:480;line:0,0,1279,959"
 //   --png-scale MM    height PNG step in mm (default: automatic, 1/2/5 x 10^k)
@@ -31,6 +33,7 @@
 #include "core/status.hpp"
 #include "io/colour.hpp"
 #include "io/height_image.hpp"
+#include "io/mesh.hpp"
 #include "io/ply.hpp"
 #include "io/preview.hpp"
 #include "io/profile.hpp"
@@ -41,7 +44,10 @@ namespace fringe {
 struct OutputOptions {
 	bool ply = true, height_png = true, height_tiff = true, mask = true, preview = true;
 	bool report = false;
+	bool mesh = false;        // mesh.ply and mesh.stl (mesh.hpp)
+	bool ply_normals = false; // per-vertex normals in cloud.ply
 	PlyOptions ply_opt;       // ascii, organised, quality
+	MeshOptions mesh_opt;
 	HeightPngOptions png;
 	PreviewOptions preview_opt;
 	ReportOptions report_opt;
@@ -52,6 +58,7 @@ struct OutputOptions {
 // What was written, for --json summaries.
 struct OutputSummary {
 	size_t vertices = 0;             // points in cloud.ply
+	size_t faces = 0;                // triangles in mesh.ply / mesh.stl
 	bool ply_colour = false;         // cloud.ply has red/green/blue
 	HeightPngInfo png;               // scale, offset and clipped count of height.png
 	double preview_lo = 0, preview_hi = 0;
