@@ -23,6 +23,7 @@ import sys
 import tempfile
 
 DOCS = ("method", "hardware")
+SELF = "tests/check_references.py"
 TOP = ("docs", "host", "libfringe", "platform", "python", "tests")
 
 OUTSIDE = re.compile(r"\.\./shared\b|\bshared/(?:anchors|method\.md|design\.md|seed)")
@@ -69,6 +70,8 @@ def check(root):
         p = os.path.join(root, "docs", d + ".md")
         sections[d] = headings(p) if os.path.isfile(p) else None
     for rel in tracked(root):
+        if rel == SELF:  # holds the bad examples of its self-test
+            continue
         path = os.path.join(root, rel)
         if not os.path.isfile(path):
             continue
