@@ -13,8 +13,9 @@
 .DEFAULT_GOAL := all
 SHELL := /bin/bash
 
-# Every core unless told otherwise (make -jN, or MAKEFLAGS=-jN).
-ifeq ($(filter -j%,$(MAKEFLAGS)),)
+# Every core unless told otherwise (make -jN, or MAKEFLAGS=-jN); sub-makes
+# share the top make's jobs.
+ifeq ($(MAKELEVEL)$(filter -j% --jobserver%,$(MAKEFLAGS)),0)
 MAKEFLAGS += -j$(shell nproc 2>/dev/null || echo 1)
 endif
 

@@ -33,6 +33,7 @@
 #include "io/preview.hpp"
 #include "io/profile.hpp"
 #include "io/report.hpp"
+#include "io/tiff.hpp"
 
 // Last: check.h defines a fail() macro that clashes with the C++ streams.
 #include <check.h>
@@ -517,6 +518,25 @@ START_TEST(height_tiff_and_mask)
 	for (int y = 0; y < back.rows; y++)
 		for (int x = 0; x < back.cols; x++)
 			ck_assert(same_float(back.at<float>(y, x), r.height_mm.at<float>(y, x)));
+	// Our TIFF: Deflate, several strips, ImageDescription and Software; libtiff
+	// (through OpenCV) reads it back bit for bit, NaN included.
+	{
+		cv::Mat big(500, 300, CV_32FC1);
+		for (int y = 0; y < big.rows; y++)
+			for (int x = 0; x < big.cols; x++)
+				big.at<float>(y, x) = (x + y) % 7 == 0 ? std::numeric_limits<float>::quiet_NaN()
+									: float(std::sin(x * 0.05) * 20 + y * 0.01);
+		std::string bytes;
+		ck_assert(encode_float_tiff(big, "units: mm", bytes).is_ok());
+		ck_assert(bytes.find("units: mm") != std::string::npos && bytes.find("fringe ") != std::string::npos);
+		ck_assert(bytes.size() < size_t(500 * 300 * 4));
+		std::vector<uint8_t> buf(bytes.begin(), bytes.end());
+		cv::Mat rb = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
+		ck_assert(rb.type() == CV_32FC1 && rb.size() == big.size());
+		for (int y = 0; y < rb.rows; y++)
+			for (int x = 0; x < rb.cols; x++)
+				ck_assert(same_float(rb.at<float>(y, x), big.at<float>(y, x)));
+	}
 	// read_height_image also decodes our PNG with its scale.
 	ck_assert(write_height_png(d + "/h.png", r.height_mm, HeightPngOptions()).is_ok());
 	ck_assert(read_height_image(d + "/h.png", back).is_ok());

@@ -84,8 +84,13 @@ def read_tiff_f32(path):
     n, = struct.unpack(bo + "H", d[off:off + 2])
     tags = {}
     size = {3: 2, 4: 4}
+    text = {}
     for i in range(n):
         t, ty, cnt, val = struct.unpack(bo + "HHI4s", d[off + 2 + 12 * i:off + 14 + 12 * i])
+        if ty == 2:  # ASCII, NUL-terminated
+            p = off + 2 + 12 * i + 8 if cnt <= 4 else struct.unpack(bo + "I", val)[0]
+            text[t] = d[p:p + cnt].rstrip(b"\0").decode("ascii")
+            continue
         if ty not in size:
             continue
         fmt = bo + ("H" if ty == 3 else "I")
@@ -98,9 +103,13 @@ def read_tiff_f32(path):
     w, h = tags[256][0], tags[257][0]
     if tags.get(258, [1])[0] != 32 or tags.get(339, [1])[0] != 3 or tags.get(277, [1])[0] != 1:
         raise ValueError("%s: not one 32-bit float sample per pixel" % path)
-    if tags.get(259, [1])[0] != 1:
-        raise ValueError("%s: compression %d (this reader takes uncompressed TIFF only)" % (path, tags[259][0]))
-    data = b"".join(d[o:o + c] for o, c in zip(tags[273], tags[279]))
+    comp = tags.get(259, [1])[0]
+    if comp not in (1, 8) or tags.get(317, [1])[0] != 1:
+        raise ValueError("%s: compression %d (this reader takes none or Deflate, no predictor)" % (path, comp))
+    strips = [d[o:o + c] for o, c in zip(tags[273], tags[279])]
+    data = b"".join(zlib.decompress(x) for x in strips) if comp == 8 else b"".join(strips)
+    read_tiff_f32.text = text  # ImageDescription (270), Software (305)
+    read_tiff_f32.compression = comp
     if len(data) != 4 * w * h:
         raise ValueError("%s: %d bytes of samples, expected %d" % (path, len(data), 4 * w * h))
     return np.frombuffer(data, bo + "f4").reshape(h, w).astype(np.float32)
@@ -180,6 +189,9 @@ def main():
     ok(nvalid > 1000, "height.tiff: %dx%d, %d finite heights (NaN elsewhere, no inf: %s)"
        % (W, H, nvalid, not np.isinf(h).any()))
     ok(not np.isinf(h).any(), "height.tiff has no infinities")
+    desc, soft = read_tiff_f32.text.get(270, ""), read_tiff_f32.text.get(305, "")
+    ok(read_tiff_f32.compression == 8 and "units: mm" in desc and "invalid: NaN" in desc and soft.startswith("fringe "),
+       "height.tiff: Deflate, %d bytes, ImageDescription %r, Software %r" % ((d / "height.tiff").stat().st_size, desc, soft))
 
     # PLY (binary) vs height.tiff, point for point.
     dp, dr = ply_dump(d / "cloud.ply")

@@ -12,6 +12,7 @@
 #include "fringe/common.h"
 #include "io/atomic_file.hpp"
 #include "io/image_header.hpp"
+#include "io/tiff.hpp"
 
 namespace fringe {
 
@@ -276,7 +277,12 @@ Status write_height_tiff(const std::string &path, const cv::Mat &height_mm)
 {
 	if (height_mm.empty() || height_mm.type() != CV_32FC1)
 		return {Error::BadInput, path + ": the height map is missing or not CV_32FC1"};
-	return write_image(path, height_mm);
+	std::string bytes;
+	Status s = encode_float_tiff(height_mm,
+				     "libfringe height map: float32 height above the reference plane; units: mm; "
+				     "scale: 1 (value = height in mm); offset: 0; invalid: NaN",
+				     bytes);
+	return s ? write_atomic_bytes(path, bytes) : s.context(path);
 }
 
 Status read_height_image(const std::string &path, cv::Mat &height_mm)
