@@ -780,7 +780,7 @@ START_TEST(output_options_parse)
 	ck_assert(f.ply && f.ply_opt.ascii && f.ply_opt.organised && f.height_png && !f.height_tiff);
 	OutputOptions a;
 	ck_assert(parse_output_options({{"outputs", "all"}}, a).is_ok());
-	ck_assert(a.ply && a.height_png && a.height_tiff && a.mask && a.preview && a.report && !a.ply_opt.ascii);
+	ck_assert(a.ply && a.height_png && a.height_tiff && a.mask && a.preview && a.report && !a.mesh && !a.ply_opt.ascii);
 	// Bad values are Usage errors naming the option; out is left untouched.
 	const std::map<std::string, std::string> bad[] = {
 		{{"outputs", "ply,pcd"}}, {{"outputs", ""}},        {{"profile", "row:x"}},   {{"profile", " "}},
@@ -806,7 +806,7 @@ START_TEST(write_outputs_full_set)
 	ScanResult r = synthetic(96, 64);
 	std::string d = tmpdir() + "/new/sub"; // created if missing
 	OutputOptions o;
-	ck_assert(parse_output_options({{"outputs", "all,quality"}, {"profile", "row:10;line:0,0,95,63"}}, o).is_ok());
+	ck_assert(parse_output_options({{"outputs", "all,quality,mesh"}, {"profile", "row:10;line:0,0,95,63"}}, o).is_ok());
 	std::vector<std::string> written;
 	OutputSummary sum;
 	ck_assert(write_outputs(r, o, d, &written, &sum).is_ok());

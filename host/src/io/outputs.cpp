@@ -95,7 +95,7 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 			} else if (i == "report") {
 				o.report = true;
 			} else if (i == "all") {
-				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.mesh = true;
+				o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = true;
 			} else if (i == "none") {
 				// nothing (profiles only, for example)
 			} else {

@@ -15,7 +15,8 @@
 //                     quality, mesh, png16, tiff, mask, preview, report, all, none (default:
 //                     ply,png16,tiff,mask,preview). ply-ascii, organised, organised-nan,
 //                     normals and quality imply ply; all = every file but
-//                     ply-ascii/organised/normals/quality.
+//                     ply-ascii/organised/normals/quality/mesh (a full-size mesh.stl
+//                     is ~100 MB: asked for by name).
 //   --profile SPECS   row:Y, col:X or line:X0,Y0,X1,Y1 (px), several separated by ';' or
 //                     spaces: --profile "row:480;line:0,0,1279,959"
 //   --png-scale MM    height PNG step in mm (default: automatic, 1/2/5 x 10^k)
