@@ -34,6 +34,7 @@
 #include "io/preview.hpp"
 #include "io/profile.hpp"
 #include "io/report.hpp"
+#include "io/tiff.hpp"
 
 // Last: check.h defines a fail() macro that clashes with the C++ streams.
 #include <check.h>
@@ -329,20 +330,53 @@ START_TEST(ply_organised)
 	ScanResult r = synthetic(48, 32);
 	std::string d = tmpdir();
 	cv::Mat colour = r.frame;
+	size_t valid = 0;
+	for (int y = 0; y < 32; y++)
+		for (int x = 0; x < 48; x++)
+			valid += std::isfinite(r.points.at<cv::Vec3f>(y, x)[2]);
+	ck_assert(valid > 0 && valid < 48u * 32u);
 	for (int ascii = 0; ascii < 2; ascii++) {
+		// organised_nan: every pixel a vertex, NaN where invalid.
 		PlyOptions o;
-		o.organised = true;
+		o.organised = o.organised_nan = true;
 		o.ascii = ascii;
 		o.quality = true;
 		size_t n = 0;
 		ck_assert(write_ply(d + "/o.ply", r.points, colour, r.decode.quality, o, &n).is_ok());
 		ck_assert_uint_eq(n, 48u * 32u);
 		std::string text = slurp(d + "/o.ply");
-		ck_assert(text.find("\ncomment organised 48 32\n") < text.find("end_header"));
+		ck_assert(text.find("\nobj_info num_cols 48\nobj_info num_rows 32\n") < text.find("end_header"));
 		std::string props;
 		std::vector<Vertex> v = parse_dump(independent_read(d + "/o.ply"), props);
 		ck_assert_uint_eq(v.size(), 48u * 32u);
 		expect_vertices(v, r, colour, true, true);
+	}
+	{
+		// organised: the valid vertices (no NaN), then the range grid:
+		// per pixel a count byte (0 or 1) and, for 1, the vertex index.
+		PlyOptions o;
+		o.organised = true;
+		size_t n = 0;
+		ck_assert(write_ply(d + "/g.ply", r.points, colour, cv::Mat(), o, &n).is_ok());
+		ck_assert_uint_eq(n, valid);
+		std::string text = slurp(d + "/g.ply");
+		size_t hdr = text.find("end_header\n") + 11;
+		ck_assert(text.find("\nelement range_grid 1536\nproperty list uchar int vertex_indices\n") < hdr);
+		ck_assert(text.find("\nobj_info num_cols 48\nobj_info num_rows 32\n") < hdr);
+		ck_assert_uint_eq(text.size(), hdr + valid * 15 + 48u * 32u + 4 * valid);
+		const unsigned char *g = reinterpret_cast<const unsigned char *>(text.data()) + hdr + valid * 15;
+		uint32_t next = 0;
+		for (int y = 0; y < 32; y++)
+			for (int x = 0; x < 48; x++) {
+				const bool ok = std::isfinite(r.points.at<cv::Vec3f>(y, x)[2]);
+				ck_assert_uint_eq(*g++, ok ? 1u : 0u);
+				if (ok) {
+					uint32_t idx = uint32_t(g[0]) | uint32_t(g[1]) << 8 | uint32_t(g[2]) << 16 |
+						       uint32_t(g[3]) << 24;
+					ck_assert_uint_eq(idx, next++);
+					g += 4;
+				}
+			}
 	}
 	// Wrong planes are refused.
 	PlyOptions o;
@@ -353,6 +387,44 @@ START_TEST(ply_organised)
 	ck_assert_int_eq(static_cast<int>(encode_ply(r.points, cv::Mat(), cv::Mat(), o, bytes).code()),
 			 static_cast<int>(Error::BadInput));
 	rm_rf(d);
+}
+END_TEST
+
+// A 20 x 10 grid, 1 mm apart, z = 0 on the left half and 30 mm (a step)
+// on the right, one invalid pixel: no triangle touches the invalid pixel or
+// spans the step, every face faces up, vertex normals are unit length.
+START_TEST(mesh_from_grid)
+{
+	const int w = 20, h = 10;
+	cv::Mat pts(h, w, CV_32FC3);
+	for (int y = 0; y < h; y++)
+		for (int x = 0; x < w; x++)
+			pts.at<cv::Vec3f>(y, x) = cv::Vec3f(float(x), float(-y), x < 10 ? 0.f : 30.f);
+	const float nan = std::numeric_limits<float>::quiet_NaN();
+	pts.at<cv::Vec3f>(4, 4) = cv::Vec3f(nan, nan, nan);
+	Mesh m;
+	ck_assert(make_mesh(pts, cv::Mat(), MeshOptions(), m).is_ok());
+	// Per side 9 x 9 cells x 2, minus the 4 cells around (4, 4) that lose a corner (one triangle each).
+	ck_assert_uint_eq(m.faces.size(), 2 * 9 * 9 * 2 - 4);
+	ck_assert_uint_eq(m.dropped, 2 * 9); // the 9 cells across the step
+	ck_assert_uint_eq(m.vertices.size(), size_t(w * h - 1));
+	ck_assert(std::fabs(m.spacing_mm - 1) < 1e-6);
+	for (const cv::Vec3i &f : m.faces) {
+		float z0 = m.vertices[size_t(f[0])][2];
+		cv::Vec3d a(m.vertices[size_t(f[0])]), b(m.vertices[size_t(f[1])]), c(m.vertices[size_t(f[2])]);
+		ck_assert((b - a).cross(c - a)[2] > 0);
+		for (int i = 0; i < 3; i++)
+			ck_assert(m.vertices[size_t(f[i])][2] == z0 && m.pixel[size_t(f[i])] != 4 * w + 4);
+	}
+	for (const cv::Vec3f &n : m.normals)
+		ck_assert(std::fabs(cv::norm(n) - 1) < 1e-6 && n[2] > 0.999f);
+	const std::string stl = encode_mesh_stl(m), ply = encode_mesh_ply(m);
+	ck_assert_uint_eq(stl.size(), 84 + 50 * m.faces.size());
+	ck_assert(ply.find("element face " + std::to_string(m.faces.size()) + "\n") != std::string::npos);
+	ck_assert_uint_eq(ply.size() - (ply.find("end_header\n") + 11), m.vertices.size() * 24 + m.faces.size() * 13);
+	// Nothing valid: NoFringes.
+	cv::Mat none(h, w, CV_32FC3, cv::Scalar(nan, nan, nan));
+	ck_assert(make_mesh(none, cv::Mat(), MeshOptions(), m).code() == Error::NoFringes);
 }
 END_TEST
 
@@ -447,6 +519,25 @@ START_TEST(height_tiff_and_mask)
 	for (int y = 0; y < back.rows; y++)
 		for (int x = 0; x < back.cols; x++)
 			ck_assert(same_float(back.at<float>(y, x), r.height_mm.at<float>(y, x)));
+	// Our TIFF: Deflate, several strips, ImageDescription and Software; libtiff
+	// (through OpenCV) reads it back bit for bit, NaN included.
+	{
+		cv::Mat big(500, 300, CV_32FC1);
+		for (int y = 0; y < big.rows; y++)
+			for (int x = 0; x < big.cols; x++)
+				big.at<float>(y, x) = (x + y) % 7 == 0 ? std::numeric_limits<float>::quiet_NaN()
+									: float(std::sin(x * 0.05) * 20 + y * 0.01);
+		std::string bytes;
+		ck_assert(encode_float_tiff(big, "units: mm", bytes).is_ok());
+		ck_assert(bytes.find("units: mm") != std::string::npos && bytes.find("fringe ") != std::string::npos);
+		ck_assert(bytes.size() < size_t(500 * 300 * 4));
+		std::vector<uint8_t> buf(bytes.begin(), bytes.end());
+		cv::Mat rb = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
+		ck_assert(rb.type() == CV_32FC1 && rb.size() == big.size());
+		for (int y = 0; y < rb.rows; y++)
+			for (int x = 0; x < rb.cols; x++)
+				ck_assert(same_float(rb.at<float>(y, x), big.at<float>(y, x)));
+	}
 	// read_height_image also decodes our PNG with its scale.
 	ck_assert(write_height_png(d + "/h.png", r.height_mm, HeightPngOptions()).is_ok());
 	ck_assert(read_height_image(d + "/h.png", back).is_ok());
@@ -690,7 +781,7 @@ START_TEST(output_options_parse)
 	ck_assert(f.ply && f.ply_opt.ascii && f.ply_opt.organised && f.height_png && !f.height_tiff);
 	OutputOptions a;
 	ck_assert(parse_output_options({{"outputs", "all"}}, a).is_ok());
-	ck_assert(a.ply && a.height_png && a.height_tiff && a.mask && a.preview && a.report && !a.ply_opt.ascii);
+	ck_assert(a.ply && a.height_png && a.height_tiff && a.mask && a.preview && a.report && !a.mesh && !a.ply_opt.ascii);
 	// Bad values are Usage errors naming the option; out is left untouched.
 	const std::map<std::string, std::string> bad[] = {
 		{{"outputs", "ply,pcd"}}, {{"outputs", ""}},        {{"profile", "row:x"}},   {{"profile", " "}},
@@ -716,21 +807,21 @@ START_TEST(write_outputs_full_set)
 	ScanResult r = synthetic(96, 64);
 	std::string d = tmpdir() + "/new/sub"; // created if missing
 	OutputOptions o;
-	ck_assert(parse_output_options({{"outputs", "all,quality"}, {"profile", "row:10;line:0,0,95,63"}}, o).is_ok());
+	ck_assert(parse_output_options({{"outputs", "all,quality,mesh"}, {"profile", "row:10;line:0,0,95,63"}}, o).is_ok());
 	std::vector<std::string> written;
 	OutputSummary sum;
 	ck_assert(write_outputs(r, o, d, &written, &sum).is_ok());
 	// By name, then the manifest written last.
-	const char *names[] = {"cloud.ply", "height.png", "height.tiff", "mask.png", "preview.png",
+	const char *names[] = {"cloud.ply", "height.png", "height.tiff", "mask.png", "mesh.ply", "mesh.stl", "preview.png",
 			       "profile_line_0_0_95_63.csv", "profile_line_0_0_95_63.png", "profile_row10.csv",
 			       "profile_row10.png", "report.png", "summary.json"};
-	ck_assert_uint_eq(written.size(), 11);
-	for (size_t i = 0; i < 11; i++) {
+	ck_assert_uint_eq(written.size(), 13);
+	for (size_t i = 0; i < 13; i++) {
 		const std::string want = d + "/" + names[i];
 		ck_assert_str_eq(written[i].c_str(), want.c_str());
 		ck_assert(exists(written[i]));
 	}
-	ck_assert_uint_eq(list_dir(d).size(), 11); // no temporary files left
+	ck_assert_uint_eq(list_dir(d).size(), 13); // no temporary files left
 	ck_assert_uint_eq(list_dir(d + "/..").size(), 1); // nor beside the folder
 	const std::string man = slurp(d + "/summary.json");
 	ck_assert_msg(man.find("\"format\":\"fringe-result\"") == 1 && man.find("\"frame\":\"synthetic\"") != std::string::npos &&
@@ -896,6 +987,7 @@ static Suite *outputs_suite()
 	tcase_set_timeout(ply, 60);
 	tcase_add_test(ply, ply_binary_ascii_agree_with_independent_reader);
 	tcase_add_test(ply, ply_organised);
+	tcase_add_test(ply, mesh_from_grid);
 	suite_add_tcase(s, ply);
 	TCase *img = tcase_create("height images");
 	tcase_add_test(img, png_crc_known_value);

@@ -1,5 +1,5 @@
 /*
- * Fringes of one line (method.md section 3, step 7): the demodulated pixels
+ * Fringes of one line (docs/method.md §3): the demodulated pixels
  * split at the troughs into fringes, each checked for width and modulation
  * against the period and its neighbours, and its colour voted.
  */

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The statistical accuracy benchmark (issue 13; `make bench-accuracy`, not a
+# The statistical accuracy benchmark (`make bench-accuracy`, not a
 # test: it has no pass/fail, it measures). On the harder head
 # (tests/bench/hard_rig.yaml: crosstalk, 5 % ambient), as a user would:
 # pattern, compensate, calibrate on planes at 10..40 mm, then for the thesis

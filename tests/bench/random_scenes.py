@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Random scenes for the accuracy benchmark (issue 13): boxes, wedges,
+"""Random scenes for the accuracy benchmark: boxes, wedges,
 spheres, steps, ridges and tilted plates at random poses and heights within the
 measurement volume of a 0..40 mm calibration, on the reference plane, lit
 area of the thesis head (x -100..100, y -10..140 mm).

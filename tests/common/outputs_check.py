@@ -84,8 +84,13 @@ def read_tiff_f32(path):
     n, = struct.unpack(bo + "H", d[off:off + 2])
     tags = {}
     size = {3: 2, 4: 4}
+    text = {}
     for i in range(n):
         t, ty, cnt, val = struct.unpack(bo + "HHI4s", d[off + 2 + 12 * i:off + 14 + 12 * i])
+        if ty == 2:  # ASCII, NUL-terminated
+            p = off + 2 + 12 * i + 8 if cnt <= 4 else struct.unpack(bo + "I", val)[0]
+            text[t] = d[p:p + cnt].rstrip(b"\0").decode("ascii")
+            continue
         if ty not in size:
             continue
         fmt = bo + ("H" if ty == 3 else "I")
@@ -98,9 +103,13 @@ def read_tiff_f32(path):
     w, h = tags[256][0], tags[257][0]
     if tags.get(258, [1])[0] != 32 or tags.get(339, [1])[0] != 3 or tags.get(277, [1])[0] != 1:
         raise ValueError("%s: not one 32-bit float sample per pixel" % path)
-    if tags.get(259, [1])[0] != 1:
-        raise ValueError("%s: compression %d (this reader takes uncompressed TIFF only)" % (path, tags[259][0]))
-    data = b"".join(d[o:o + c] for o, c in zip(tags[273], tags[279]))
+    comp = tags.get(259, [1])[0]
+    if comp not in (1, 8) or tags.get(317, [1])[0] != 1:
+        raise ValueError("%s: compression %d (this reader takes none or Deflate, no predictor)" % (path, comp))
+    strips = [d[o:o + c] for o, c in zip(tags[273], tags[279])]
+    data = b"".join(zlib.decompress(x) for x in strips) if comp == 8 else b"".join(strips)
+    read_tiff_f32.text = text  # ImageDescription (270), Software (305)
+    read_tiff_f32.compression = comp
     if len(data) != 4 * w * h:
         raise ValueError("%s: %d bytes of samples, expected %d" % (path, len(data), 4 * w * h))
     return np.frombuffer(data, bo + "f4").reshape(h, w).astype(np.float32)
@@ -122,6 +131,37 @@ def read_ply(path):
     comments = [ln for ln in Path(path).read_bytes().split(b"end_header")[0].decode("ascii").split("\n")
                 if ln.startswith("comment")]
     return props, np.stack(cols, axis=1), comments
+
+
+def read_range_grid(path):
+    """A binary PLY with a range_grid element: (vertex structured array, grid
+    as the vertex index per pixel or -1, header lines)."""
+    data = Path(path).read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode("ascii").split("\n")
+    types = {"float": "<f4", "uchar": "u1"}
+    fields, counts, el = [], {}, None
+    for ln in header:
+        w = ln.split()
+        if w[:1] == ["element"]:
+            el = w[1]
+            counts[el] = int(w[2])
+        elif w[:1] == ["property"] and el == "vertex":
+            fields.append((w[2], types[w[1]]))
+    v = np.frombuffer(data, np.dtype(fields), counts.get("vertex", 0), end)
+    if "range_grid" not in counts:
+        return v, None, header
+    at = end + v.nbytes
+    grid = np.full(counts["range_grid"], -1, np.int64)
+    for i in range(counts["range_grid"]):
+        n = data[at]
+        at += 1
+        if n:
+            grid[i] = int.from_bytes(data[at:at + 4], "little")
+            at += 4 * n
+    if at != len(data):
+        raise ValueError("%s: %d bytes after the range grid" % (path, len(data) - at))
+    return v, grid, header
 
 
 def ply_dump(path):
@@ -149,6 +189,9 @@ def main():
     ok(nvalid > 1000, "height.tiff: %dx%d, %d finite heights (NaN elsewhere, no inf: %s)"
        % (W, H, nvalid, not np.isinf(h).any()))
     ok(not np.isinf(h).any(), "height.tiff has no infinities")
+    desc, soft = read_tiff_f32.text.get(270, ""), read_tiff_f32.text.get(305, "")
+    ok(read_tiff_f32.compression == 8 and "units: mm" in desc and "invalid: NaN" in desc and soft.startswith("fringe "),
+       "height.tiff: Deflate, %d bytes, ImageDescription %r, Software %r" % ((d / "height.tiff").stat().st_size, desc, soft))
 
     # PLY (binary) vs height.tiff, point for point.
     dp, dr = ply_dump(d / "cloud.ply")
@@ -180,14 +223,18 @@ def main():
         ok(same, "ASCII and binary cloud.ply agree: same properties, %d vertices, identical float32 values" % len(ra))
 
     if "--organised" in opt:
-        po, ro, com = read_ply(Path(opt["--organised"]) / "cloud.ply")
-        ok("comment organised %d %d" % (W, H) in com, "organised cloud.ply: comment organised %d %d" % (W, H))
-        ok(len(ro) == W * H, "organised cloud.ply: %d vertices = W * H" % len(ro))
-        if len(ro) == W * H:
-            zo = ro[:, 2].reshape(H, W).astype(np.float32)
-            ok(np.array_equal(np.isfinite(zo), fin), "organised: NaN exactly where height.tiff is NaN")
-            ok(np.array_equal(zo[fin], h[fin]), "organised: vertex y * W + x has z = height.tiff(x, y)")
-            ok(np.array_equal(ro[np.isfinite(ro[:, 2])], rows), "organised minus its NaN vertices = the plain cloud")
+        # The Stanford range grid (meshio does not know the element; read it here).
+        vo, grid, header = read_range_grid(Path(opt["--organised"]) / "cloud.ply")
+        ok("obj_info num_cols %d" % W in header and "obj_info num_rows %d" % H in header,
+           "organised cloud.ply: obj_info num_cols %d, num_rows %d" % (W, H))
+        ok(grid is not None and len(grid) == W * H, "organised cloud.ply: a range_grid of W * H entries")
+        ok(np.isfinite(vo["z"]).all(), "organised cloud.ply: no NaN vertex")
+        if grid is not None and len(grid) == W * H:
+            g = grid.reshape(H, W)
+            ok(np.array_equal(g >= 0, fin), "organised: a grid entry exactly where height.tiff is finite")
+            ok(np.array_equal(vo["z"][g[fin]], h[fin]), "organised: the grid's vertex of (x, y) has z = height.tiff(x, y)")
+            ro = np.stack([vo[k].astype(np.float64) for k in vo.dtype.names], axis=1)
+            ok(np.array_equal(ro, rows), "organised vertices = the plain cloud")
 
     # height.png: 16 bit with scale and offset in tEXt, within scale / 2 of the TIFF.
     p, depth, text = read_png(d / "height.png")

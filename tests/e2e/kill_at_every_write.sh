@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Kill-at-every-write test (issue 18), in the spirit of littlefs's power-loss
+# Kill-at-every-write test, in the spirit of littlefs's power-loss
 # tests. `decode`, `scan`, `calibrate` and `stream --latest` run under a fault
 # injector (tests/faults/inject.c, LD_PRELOAD) that interrupts the process at
 # its Nth write(), fsync(), rename() or renameat2() call, for every N the

@@ -19,9 +19,9 @@ const std::vector<std::string> &output_option_keys()
 const char *output_options_help()
 {
 	return "Output options:\n"
-	       "  --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff,\n"
-	       "                    mask, preview, report, phase, albedo, all, none (default\n"
-	       "                    ply,png16,tiff,mask,preview)\n"
+	       "  --outputs LIST    comma-separated: ply, ply-ascii, organised, organised-nan, normals,\n"
+	       "                    quality, mesh, png16, tiff, mask, preview, report, phase, albedo,\n"
+	       "                    all, none (default ply,png16,tiff,mask,preview)\n"
 	       "  --profile SPECS   cross sections: row:Y, col:X, line:X0,Y0,X1,Y1 (px); several\n"
 	       "                    separated by ';' or spaces\n"
 	       "  --png-scale MM    height.png step in mm (default automatic: 1, 2 or 5 x 10^k)\n"
@@ -30,9 +30,11 @@ const char *output_options_help()
 	       "                    height.png's range, instead of writing them as 0 (counted)\n"
 	       "  --range LO:HI     preview colour range in mm (default 0.5 to 99.5 percentile)\n"
 	       "  --ascii           cloud.ply in ASCII (same as ply-ascii in --outputs)\n"
-	       "  --organised       cloud.ply organised: every pixel, NaN where invalid\n"
+	       "  --organised       cloud.ply organised: the pixel grid as a range_grid element (Stanford,\n"
+	       "                    PCL); organised-nan in --outputs: every pixel a vertex, NaN where invalid\n"
 	       "Files: height.png (height_mm = offset_mm + value * scale_mm, 0 invalid, both in tEXt),\n"
-	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, preview.png,\n"
+	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, mesh.ply and mesh.stl (triangles\n"
+	       "  of the pixel grid, none across depth edges, vertex normals), preview.png,\n"
 	       "  profile_<name>.csv/.png, report.png, phase.tiff (float projector coding position, px,\n"
 	       "  NaN invalid), albedo.png (the surface colour, fringes removed)\n";
 }
@@ -70,7 +72,8 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 		std::vector<std::string> items = split(it->second, ",");
 		if (items.empty())
 			return {Error::Usage, "--outputs needs a list (for example ply,png16,preview)"};
-		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.phase = o.albedo = false;
+		o.ply = o.height_png = o.height_tiff = o.mask = o.preview = o.report = o.phase = o.albedo = o.mesh =
+			o.ply_normals = false;
 		o.ply_opt = PlyOptions();
 		for (const std::string &i : items) {
 			if (i == "ply") {
@@ -79,6 +82,12 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 				o.ply = o.ply_opt.ascii = true;
 			} else if (i == "organised" || i == "organized") {
 				o.ply = o.ply_opt.organised = true;
+			} else if (i == "organised-nan" || i == "organized-nan") {
+				o.ply = o.ply_opt.organised = o.ply_opt.organised_nan = true;
+			} else if (i == "normals") {
+				o.ply = o.ply_normals = true;
+			} else if (i == "mesh") {
+				o.mesh = true;
 			} else if (i == "quality") {
 				o.ply = o.ply_opt.quality = true;
 			} else if (i == "png16" || i == "png") {
@@ -101,8 +110,8 @@ Status parse_output_options(const std::map<std::string, std::string> &opts, Outp
 				// nothing (profiles only, for example)
 			} else {
 				return {Error::Usage, "--outputs: unknown output '" + i +
-							      "' (known: ply, ply-ascii, organised, quality, png16, tiff, "
-							      "mask, preview, report, phase, albedo, all, none)"};
+							      "' (known: ply, ply-ascii, organised, organised-nan, normals, quality, "
+							      "mesh, png16, tiff, mask, preview, report, phase, albedo, all, none)"};
 			}
 		}
 	}
@@ -174,9 +183,25 @@ uint32_t frame_crc32(const cv::Mat &frame)
 	return crc;
 }
 
+// Colour of the points: the result's plane, else the decoder's colour stage,
+// else estimated from the frame, else the frame itself (no fringes to
+// estimate from), else none.
+static cv::Mat result_colour(const ScanResult &r, const OutputOptions &opt)
+{
+	cv::Mat colour = r.colour.empty() ? r.decode.surface : r.colour;
+	if (colour.empty() && !r.frame.empty() && r.frame.type() == CV_8UC3 && r.frame.size() == r.points.size()) {
+		if (!estimate_colour(r.frame, r.decode, opt.colour, colour))
+			colour = r.frame;
+	}
+	if (!colour.empty() && colour.size() != r.points.size())
+		colour.release();
+	return colour;}
+
 Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::string &dir,
 		     std::vector<std::string> *written, OutputSummary *summary)
 {
+	Mesh mesh;     // made once for normals in cloud.ply and for the mesh files
+	cv::Mat colour; // made once for cloud.ply and the mesh
 	OutputSummary sum;
 	const bool need_height = opt.height_png || opt.height_tiff || opt.mask || opt.preview || !opt.profiles.empty();
 	if (need_height && (r.height_mm.empty() || r.height_mm.type() != CV_32FC1))
@@ -194,25 +219,31 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 		return s;
 	if (opt.mask && !(s = write_mask_png(rd.path("mask.png"), r.height_mm)))
 		return s;
+	if (opt.ply || opt.mesh)
+		colour = result_colour(r, opt);
 	if (opt.ply) {
-		// Colour: the result's plane, else the decoder's colour stage, else
-		// estimated from the frame, else the frame itself (no fringes to
-		// estimate from), else none.
-		cv::Mat colour = r.colour.empty() ? r.decode.surface : r.colour;
-		if (colour.empty() && !r.frame.empty() && r.frame.type() == CV_8UC3 &&
-		    r.frame.size() == r.points.size()) {
-			if (!estimate_colour(r.frame, r.decode, opt.colour, colour))
-				colour = r.frame;
-		}
-		if (!colour.empty() && colour.size() != r.points.size())
-			colour.release();
 		sum.ply_colour = !colour.empty();
-		if (!(s = write_ply(rd.path("cloud.ply"), r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices)))
+		cv::Mat normals;
+		if (opt.ply_normals || opt.mesh) {
+			if (!(s = make_mesh(r.points, colour, opt.mesh_opt, mesh)))
+				return s;
+			if (opt.ply_normals)
+				normals = pixel_normals(mesh, r.points.cols, r.points.rows);
+		}
+		if (!(s = write_ply(rd.path("cloud.ply"), r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices,
+				    normals)))
 			return s;
 	}
 	if (opt.albedo && !r.decode.surface.empty()) { // only with the colour stage (a calibration with the mixing)
 		if (!(s = write_image(rd.path("albedo.png"), r.decode.surface)))
 			return s;
+	}
+	if (opt.mesh) {
+		if (mesh.faces.empty() && !(s = make_mesh(r.points, colour, opt.mesh_opt, mesh)))
+			return s;
+		if (!(s = write_mesh(rd.path("mesh.ply"), rd.path("mesh.stl"), mesh)))
+			return s;
+		sum.faces = mesh.faces.size();
 	}
 	if (opt.preview) {
 		height_range(r.height_mm, opt.preview_opt, sum.preview_lo, sum.preview_hi);

@@ -4,6 +4,7 @@
 //   height.tiff           32-bit float height, mm, NaN invalid
 //   mask.png              255 valid, 0 invalid
 //   cloud.ply             point cloud (ply.hpp): binary, or ASCII; valid points or organised
+//   mesh.ply, mesh.stl    triangle mesh of the pixel grid with vertex normals (mesh.hpp)
 //   preview.png           false-colour height with a colour bar in mm (preview.hpp)
 //   profile_<name>.csv    cross sections (profile.hpp), one pair per --profile
 //   profile_<name>.png
@@ -15,10 +16,12 @@
 //                         file's name, size and CRC-32 (atomic_file.hpp ResultDir)
 //
 // Command-line options (values as given to the CLI, parsed by parse_output_options):
-//   --outputs LIST    comma-separated: ply, ply-ascii, organised, quality, png16, tiff, mask,
-//                     preview, report, phase, all, none (default: ply,png16,tiff,mask,preview).
-//                     ply-ascii, organised and quality imply ply; all = every file but
-//                     ply-ascii/organised/quality/phase.
+//   --outputs LIST    comma-separated: ply, ply-ascii, organised, organised-nan, normals,
+//                     quality, mesh, png16, tiff, mask, preview, report, phase, albedo, all,
+//                     none (default: ply,png16,tiff,mask,preview). ply-ascii, organised,
+//                     organised-nan, normals and quality imply ply; all = every file but
+//                     ply-ascii/organised/normals/quality/mesh/phase (a full-size mesh.stl
+//                     is ~100 MB: asked for by name).
 //   --profile SPECS   row:Y, col:X or line:X0,Y0,X1,Y1 (px), several separated by ';' or
 //                     spaces: --profile "row:480;line:0,0,1279,959"
 //   --png-scale MM    height PNG step in mm (default: automatic, 1/2/5 x 10^k)
@@ -36,6 +39,7 @@
 #include "core/status.hpp"
 #include "io/colour.hpp"
 #include "io/height_image.hpp"
+#include "io/mesh.hpp"
 #include "io/ply.hpp"
 #include "io/preview.hpp"
 #include "io/profile.hpp"
@@ -48,7 +52,10 @@ struct OutputOptions {
 	bool report = false;
 	bool phase = false;       // phase.tiff
 	bool albedo = false;      // albedo.png: the decoder's surface colour estimate
+	bool mesh = false;        // mesh.ply and mesh.stl (mesh.hpp)
+	bool ply_normals = false; // per-vertex normals in cloud.ply
 	PlyOptions ply_opt;       // ascii, organised, quality
+	MeshOptions mesh_opt;
 	HeightPngOptions png;
 	PreviewOptions preview_opt;
 	ReportOptions report_opt;
@@ -64,6 +71,7 @@ Status projector_position(const ScanResult &r, cv::Mat &out);
 // What was written, for --json summaries.
 struct OutputSummary {
 	size_t vertices = 0;             // points in cloud.ply
+	size_t faces = 0;                // triangles in mesh.ply / mesh.stl
 	bool ply_colour = false;         // cloud.ply has red/green/blue
 	HeightPngInfo png;               // scale, offset and clipped count of height.png
 	double preview_lo = 0, preview_hi = 0;
