@@ -20,6 +20,10 @@
  */
 #include "internal.h"
 
+/* Positions per chunk: the counts live on the stack, the neighbour loops run
+ * over contiguous positions (vectorised) for the default orientation. */
+#define CHUNK 256u
+
 FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, uint32_t line0, uint32_t line1,
 					      const struct fringe_decode_out *out)
 {
@@ -27,7 +31,7 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 	const uint32_t *phase;
 	uint8_t *flags;
 	size_t lstep, jstep;
-	uint32_t line, j, len;
+	uint32_t line, len;
 	int32_t dropped = 0;
 
 	if (!dec || !out || !out->phase_q16 || !out->flags || dec->line_len == 0 || line0 > line1 ||
@@ -44,28 +48,47 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 	for (line = line0; line < line1; line++) {
 		uint32_t lo = line >= R ? line - R : 0u;
 		uint32_t hi = line + R < dec->lines ? line + R : dec->lines - 1u; /* inclusive */
+		uint32_t c0;
 
-		for (j = 0; j < len; j++) {
-			size_t o = (size_t)line * lstep + (size_t)j * jstep;
-			uint32_t p = phase[o], l2, agree = 0, disagree = 0;
+		for (c0 = 0; c0 < len; c0 += CHUNK) {
+			uint32_t n = FRINGE__MIN(CHUNK, len - c0), j, l2;
+			uint8_t agree[CHUNK], disagree[CHUNK];
+			const uint32_t *own = phase + (size_t)line * lstep + (size_t)c0 * jstep;
 
-			if (!(flags[o] & FRINGE_PX_VALID))
-				continue;
+			memset(agree, 0, n);
+			memset(disagree, 0, n);
 			for (l2 = lo; l2 <= hi; l2++) {
-				uint32_t q = phase[(size_t)l2 * lstep + (size_t)j * jstep];
-				int64_t d;
+				const uint32_t *nb = phase + (size_t)l2 * lstep + (size_t)c0 * jstep;
 
-				if (l2 == line || q == FRINGE_PHASE_INVALID)
+				if (l2 == line)
 					continue;
-				d = (int64_t)q - (int64_t)p; /* fringes, 16.16 */
-				if (d > -32768 && d < 32768)
-					agree++;
-				else
-					disagree++;
+				if (jstep == 1) { /* the default orientation: contiguous, vectorised */
+					for (j = 0; j < n; j++) {
+						uint32_t q = nb[j], near = q - own[j] + 32767u < 65535u;
+
+						agree[j] = (uint8_t)(agree[j] + near);
+						disagree[j] = (uint8_t)(disagree[j] + ((q != FRINGE_PHASE_INVALID) & !near));
+					}
+					continue;
+				}
+				for (j = 0; j < n; j++) {
+					uint32_t q = nb[j * jstep];
+					/* |q - p| < half a fringe; phases are below 2^31, so the
+					 * difference cannot wrap into the window; an invalid q
+					 * (0xFFFFFFFF) falls outside it */
+					uint32_t near = q - own[j * jstep] + 32767u < 65535u;
+
+					agree[j] = (uint8_t)(agree[j] + near);
+					disagree[j] = (uint8_t)(disagree[j] + ((q != FRINGE_PHASE_INVALID) & !near));
+				}
 			}
-			if (disagree > agree) {
-				flags[o] = (uint8_t)((flags[o] & ~FRINGE_PX_VALID) | FRINGE_PX_ORDER_2D);
-				dropped++;
+			for (j = 0; j < n; j++) {
+				uint8_t *f = flags + (size_t)line * lstep + (size_t)(c0 + j) * jstep;
+
+				if ((*f & FRINGE_PX_VALID) && disagree[j] > agree[j]) {
+					*f = (uint8_t)((*f & ~FRINGE_PX_VALID) | FRINGE_PX_ORDER_2D);
+					dropped++;
+				}
 			}
 		}
 	}

@@ -82,7 +82,8 @@ static int32_t select_kth(int32_t *a, uint32_t n, uint32_t k)
 
 /* Median trough spacing of one line (px * 256), or -1 with fewer than 4
  * fringes or spacings that are not regular (the middle half of them within
- * 3/4 .. 4/3 of the median: noise and texture give irregular ones). *troughs
+ * 2/3 .. 3/2 of the median: noise and texture give irregular ones, objects
+ * and tilt only change the spacing slowly). *troughs
  * gets the line's trough count when it counts. */
 static int32_t line_period(const struct fringe_image *img, uint32_t orientation, uint32_t line, uint32_t len,
 			   const uint16_t *kernel, uint32_t taps, uint8_t *ws, const struct period_layout *l,
@@ -126,7 +127,7 @@ static int32_t line_period(const struct fringe_image *img, uint32_t orientation,
 		int32_t med = select_kth(sp, nm, (nm - 1) / 2);
 		int32_t q1 = select_kth(sp, nm, nm / 4), q3 = select_kth(sp, nm, (3 * nm) / 4);
 
-		if ((int64_t)4 * q1 < (int64_t)3 * med || (int64_t)3 * q3 > (int64_t)4 * med)
+		if ((int64_t)3 * q1 < (int64_t)2 * med || (int64_t)2 * q3 > (int64_t)3 * med)
 			return -1;
 		*troughs = nm + 1;
 		return med;

@@ -29,7 +29,7 @@ say() { printf '== %s\n' "$*" >&2; }
 for s in plane_0 plane_10 plane_20 plane_30 plane_40 $THESIS; do
 	sed "s#^include: rig.yaml#include: $rig#" "$S/$s.yaml" > "$out/scenes/$s.yaml"
 done
-python3 "$ROOT/tests/bench/random_scenes.py" "$out/scenes" "$N" "$SEED" "$rig"
+/usr/bin/python3 "$ROOT/tests/bench/random_scenes.py" "$out/scenes" "$N" "$SEED" "$rig"
 
 say "pattern, compensation and calibration on the harder head"
 "$fringe" pattern --quiet --out "$out/pattern"
@@ -63,7 +63,7 @@ for sc in $names; do
 		--period "$period" >> "$out/results.jsonl"
 done
 
-python3 - "$out" <<'PYEOF'
+/usr/bin/python3 - "$out" <<'PYEOF'
 import json, sys
 from PIL import Image
 out = sys.argv[1]

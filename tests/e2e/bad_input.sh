@@ -34,6 +34,8 @@ done
 printf '%%YAML:1.0\n---\ninclude: %s/cuboid_beam.yaml\nradiometry: { gain: 12 }\n' "$T" > saturated.yaml
 "$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10,plane_20.yaml=20 \
 	--out cal.yaml || die "calibrate"
+"$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10,plane_20.yaml=20 \
+	--volume -5,5 --out cal_thin.yaml || die "calibrate (thin volume)"
 "$FRINGE" calibrate --quiet --reference other_plane_0.yaml --targets other_plane_10.yaml=10 \
 	--out cal_other_size.yaml || die "calibrate (other size)"
 "$FRINGE" pattern --quiet --out pat || die "pattern"
@@ -96,6 +98,16 @@ from PIL import Image, ImageOps
 r, g, b = Image.open('good.png').convert('RGB').split()
 Image.merge('RGB', (b, g, r)).save('swapped.png')
 ImageOps.mirror(Image.open('pat/pattern.png').convert('RGB')).save('mirrored_pattern.png')
+# Frames that do not fit the calibrated head: flipped top to bottom (a mirror,
+# a camera the other way up), scaled by 5 % (another lens or distance), turned
+# by 90 degrees (and resized to the camera's size), the pattern image itself.
+im = Image.open('good.png').convert('RGB')
+w, h = im.size
+ImageOps.flip(im).save('flipped.png')
+big = im.resize((round(w * 1.05), round(h * 1.05)), Image.BICUBIC)
+big.crop(((big.size[0] - w) // 2, (big.size[1] - h) // 2, (big.size[0] - w) // 2 + w, (big.size[1] - h) // 2 + h)).save('scaled5.png')
+im.rotate(90, expand=True).resize((w, h), Image.BICUBIC).save('rotated90.png')
+Image.open('pat/pattern.png').convert('RGB').resize((w, h), Image.BICUBIC).save('pattern_as_frame.png')
 PYEOF
 "$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern mirrored_pattern.png --out mirrored || die "sim mirrored"
 head -c 2000 good.png > truncated.png
@@ -182,6 +194,13 @@ row other-pattern-period      5 "another pattern"       "$(D o12)" -- dec o12 ot
 row other-pattern-k4n3        5 "colour sequence"  "$(D ok4)" -- dec ok4 otherk4/frame.png
 row red-blue-swapped          5 "colour sequence"  "$(D swap)" -- dec swap swapped.png
 row mirrored-pattern          5 "colour sequence"  "$(D mirr)" -- dec mirr mirrored/frame.png
+row rotated-90                5 "no pixel"         "$(D rot)" -- dec rot rotated90.png
+row outside-volume            5 "measurement volume" "$(D vol)" -- "$FRINGE" decode --calib cal_thin.yaml \
+	--out "$(D vol)" good.png
+# Not caught yet (issue 13, item 3): each decodes into heights inside the volume.
+row gap:flipped-top-bottom    5 ""                 "$(D flip)" -- dec flip flipped.png
+row gap:scaled-5-percent      5 ""                 "$(D sc5)" -- dec sc5 scaled5.png
+row gap:pattern-as-frame      5 ""                 "$(D paf)" -- dec paf pattern_as_frame.png
 row keep-going-mixed          4 "1 of 2"           "-" -- dec mixed --keep-going good.png empty.png
 
 echo "bad_input: calibration files"
@@ -227,6 +246,10 @@ row stream-every-zero         2 "every"            "$(D p20)" -- "$FRINGE" strea
 	--calib cal.yaml --frames 2 --every 0 --out "$(D p20)"
 row calibrate-scale-absurd    2 "camera-scale"     "$(D p21)" -- "$FRINGE" calibrate --reference plane_0.yaml \
 	--camera-scale 7 --out "$(D p21)/cal.yaml"
+row calibrate-volume-malformed 2 "--volume"        "$(D p26)" -- "$FRINGE" calibrate --reference plane_0.yaml \
+	--targets plane_10.yaml=10 --volume 5,-5 --out "$(D p26)/cal.yaml"
+row calibrate-strict-gamma    6 "phase error"      "$(D p27)" -- "$FRINGE" calibrate --reference plane_0.yaml \
+	--targets plane_10.yaml=10 --strict --out "$(D p27)/cal.yaml"
 row calibrate-target-height0  2 "height"           "$(D p22)" -- "$FRINGE" calibrate --reference plane_0.yaml \
 	--targets plane_10.yaml=0 --out "$(D p22)/cal.yaml"
 row scan-seed-malformed       2 "seed"             "$(D p23)" -- "$FRINGE" scan --scene cuboid_beam.yaml \

@@ -27,7 +27,8 @@ pattern, scales it to each size (fringes included) and times, per size, the
 decode (libfringe on row bands) on one thread and on every core, and the
 heights and points (calibration applied, at the calibration's size only).
 Reports ns per pixel, frames per second, and ratios measured in the same run
-against a memcpy of the frame and one plain RGB->HSV pass (medians of the
+against a memcpy of the frame and one plain RGB->HSV pass, and the decode's
+time over the same decode without the 2-D order check (medians of the
 repeats; the machine's load moves absolute times, the ratios much less).
 
 options:
@@ -92,7 +93,7 @@ Status run(const Args &a)
 	const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
 	Json j;
 	j.begin_object().integer("cores", cores).str("simd", fringe_simd_arch()).begin_array("results");
-	info(a, "    size     threads  ns/px    fps   x memcpy  x hsv   heights ns/px");
+	info(a, "    size     threads  ns/px    fps   x memcpy  x hsv   heights ns/px  2-D check x");
 	for (const cv::Size &sz : sizes) {
 		cv::Mat frame;
 		cv::resize(base, frame, sz, 0, 0, cv::INTER_LINEAR);
@@ -116,18 +117,24 @@ Status run(const Args &a)
 				return s;
 			ScanResult r;
 			double t_dec = median_seconds(int(repeat), [&] { (void)dec.decode(frame, r.decode); });
+			// the 2-D order check's share: the same decode without it, in the same run
+			dec.check_orders = false;
+			double t_no2d = median_seconds(int(repeat), [&] { (void)dec.decode(frame, r.decode); });
+			dec.check_orders = true;
+			(void)dec.decode(frame, r.decode);
 			double t_h = -1;
 			if (sz.width == int(c.cal->width) && sz.height == int(c.cal->height))
 				t_h = median_seconds(int(repeat), [&] { (void)calib::apply(*c.cal, r); });
 			const double px = double(sz.area());
-			char line[160];
-			std::snprintf(line, sizeof line, "%5dx%-5d %4u   %6.2f %6.1f %8.1f %7.2f   %s", sz.width, sz.height,
-				      threads, t_dec / px * 1e9, 1 / t_dec, t_dec / t_copy, t_dec / t_hsv,
-				      t_h < 0 ? "-" : std::to_string(t_h / px * 1e9).substr(0, 5).c_str());
+			char line[200];
+			std::snprintf(line, sizeof line, "%5dx%-5d %4u   %6.2f %6.1f %8.1f %7.2f   %-13s  %.3f", sz.width,
+				      sz.height, threads, t_dec / px * 1e9, 1 / t_dec, t_dec / t_copy, t_dec / t_hsv,
+				      t_h < 0 ? "-" : std::to_string(t_h / px * 1e9).substr(0, 5).c_str(), t_dec / t_no2d);
 			info(a, line);
 			j.begin_object().integer("width", sz.width).integer("height", sz.height).integer("threads", threads);
 			j.num("ns_per_pixel", t_dec / px * 1e9).num("fps", 1 / t_dec).num("ratio_memcpy", t_dec / t_copy);
 			j.num("ratio_hsv", t_dec / t_hsv).integer("valid_pixels", r.decode.valid);
+			j.num("ratio_without_order_check", t_dec / t_no2d);
 			if (t_h >= 0)
 				j.num("heights_ns_per_pixel", t_h / px * 1e9);
 			j.end_object();

@@ -206,7 +206,7 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
  * from the spacing of the troughs of V over every line of img, as the median
  * over lines. For the reference plane at calibration. A line counts when it
  * shows at least 4 fringes of regular spacing (the middle half of its
- * spacings within 3/4 .. 4/3 of their median). Returns 0, or
+ * spacings within 2/3 .. 3/2 of their median). Returns 0, or
  * FRINGE_ERR_NOFRINGE when fewer than a quarter of the lines count (a guess
  * from a few lines of noise or texture is no estimate), FRINGE_ERR_INVAL for
  * a side above FRINGE_MAX_SIDE. work as for decoding: at least
