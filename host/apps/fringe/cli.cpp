@@ -116,7 +116,7 @@ static bool is_flag(const std::string &key)
 {
 	static const char *flags[] = {"json", "quiet", "verbose", "help", "ascii", "organised", "stages",
 				      "keep-going", "no-compensate", "force", "list", "eval", "latest", "no-repeat", "version",
-				      "png-strict"};
+				      "png-strict", "strict"};
 	for (const char *f : flags)
 		if (key == f)
 			return true;
