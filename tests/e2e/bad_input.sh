@@ -197,7 +197,7 @@ row mirrored-pattern          5 "colour sequence"  "$(D mirr)" -- dec mirr mirro
 row rotated-90                5 "no pixel"         "$(D rot)" -- dec rot rotated90.png
 row outside-volume            5 "measurement volume" "$(D vol)" -- "$FRINGE" decode --calib cal_thin.yaml \
 	--out "$(D vol)" good.png
-# Not caught yet (issue 13, item 3): each decodes into heights inside the volume.
+# Not caught yet: each decodes into heights inside the volume.
 row gap:flipped-top-bottom    5 ""                 "$(D flip)" -- dec flip flipped.png
 row gap:scaled-5-percent      5 ""                 "$(D sc5)" -- dec sc5 scaled5.png
 row gap:pattern-as-frame      5 ""                 "$(D paf)" -- dec paf pattern_as_frame.png
