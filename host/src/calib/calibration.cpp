@@ -274,6 +274,9 @@ uint64_t content_hash(const Calibration &c)
 	H.pod(m.height);
 	for (double v : {m.fx, m.fy, m.cx, m.cy, m.k1, m.k2})
 		H.pod(v);
+	if (m.p1 != 0 || m.p2 != 0 || m.k3 != 0) // hashed only when present: files without them keep their checksum
+		for (double v : {m.p1, m.p2, m.k3})
+			H.pod(v);
 	for (int i = 0; i < 9; i++)
 		H.pod(m.R(i / 3, i % 3));
 	for (int i = 0; i < 3; i++)
@@ -360,7 +363,10 @@ Status save(const Calibration &c, const std::string &path)
 		const CameraModel &m = c.camera;
 		fs << "camera" << "{";
 		fs << "width" << static_cast<int>(m.width) << "height" << static_cast<int>(m.height);
-		write_doubles(fs, "intrinsics", {m.fx, m.fy, m.cx, m.cy, m.k1, m.k2});
+		if (m.p1 != 0 || m.p2 != 0 || m.k3 != 0)
+			write_doubles(fs, "intrinsics", {m.fx, m.fy, m.cx, m.cy, m.k1, m.k2, m.p1, m.p2, m.k3});
+		else
+			write_doubles(fs, "intrinsics", {m.fx, m.fy, m.cx, m.cy, m.k1, m.k2});
 		cv::Mat R(3, 3, CV_64FC1), C(3, 1, CV_64FC1);
 		for (int i = 0; i < 9; i++)
 			R.at<double>(i / 3, i % 3) = m.R(i / 3, i % 3);
@@ -568,9 +574,12 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		M.height = static_cast<uint32_t>(static_cast<int>(cm["height"]));
 		std::vector<double> in;
 		read_doubles(cm["intrinsics"], in);
-		if (in.size() != 6)
-			return bad("wrong size: camera intrinsics have " + std::to_string(in.size()) + " values, expected 6");
+		if (in.size() != 6 && in.size() != 9)
+			return bad("wrong size: camera intrinsics have " + std::to_string(in.size()) +
+				   " values, expected 6 (fx fy cx cy k1 k2) or 9 (and p1 p2 k3)");
 		M.fx = in[0], M.fy = in[1], M.cx = in[2], M.cy = in[3], M.k1 = in[4], M.k2 = in[5];
+		if (in.size() == 9)
+			M.p1 = in[6], M.p2 = in[7], M.k3 = in[8];
 		if (!mat_shape(cm["R"], 3, 3) || !mat_shape(cm["C"], 3, 1))
 			return bad("wrong size: camera pose");
 		cv::Mat R, C;
@@ -615,6 +624,8 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		if (!c.phase_corr.empty() && c.phase_corr.size() != FRINGE_PHASE_CORR_SIZE)
 			return bad("wrong size: the phase correction has " + std::to_string(c.phase_corr.size()) +
 				   " entries, expected " + std::to_string(FRINGE_PHASE_CORR_SIZE));
+		if (M.present() && !(s = M.check("calibration: camera model")))
+			return s;
 		if (M.valid() && (M.width != c.width || M.height != c.height))
 			return bad("wrong size: the camera model is for " + std::to_string(M.width) + "x" +
 				   std::to_string(M.height));
@@ -628,7 +639,7 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		};
 		if (!(s = fin({per}, "period")) || !(s = fin({rm[0], rm[1], rm[2], rm[3], rm[4]}, "reference model")) ||
 		    !(s = fin({c.reference.model_rms_percent}, "reference model residual")) ||
-		    !(s = fin({M.fx, M.fy, M.cx, M.cy, M.k1, M.k2, M.C(0), M.C(1), M.C(2)}, "camera model")))
+		    !(s = fin({M.fx, M.fy, M.cx, M.cy, M.k1, M.k2, M.p1, M.p2, M.k3, M.C(0), M.C(1), M.C(2)}, "camera model")))
 			return s;
 		if (!M.R.allFinite())
 			return bad("non-finite value (NaN or inf) in camera model");

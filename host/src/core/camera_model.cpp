@@ -1,23 +1,62 @@
 #include "core/camera_model.hpp"
 
 #include <cmath>
+#include <string>
 
 #include <Eigen/Dense>
 
 namespace fringe {
 
-Eigen::Vector3d CameraModel::ray(double u, double v) const
+Status CameraModel::check(const std::string &what) const
 {
-	// Undistort: solve xd = x (1 + k1 r^2 + k2 r^4) for x by fixed-point
-	// iteration (converges for the mild distortion of machine-vision lenses).
-	double xd = (u - cx) / fx, yd = (v - cy) / fy;
-	double x = xd, y = yd;
+	auto bad = [&](const std::string &m) { return Status(Error::Calibration, what + ": " + m); };
+	if (width == 0 || height == 0 || width > 16384 || height > 16384)
+		return bad("image size " + std::to_string(width) + "x" + std::to_string(height) + " (expected 1..16384)");
+	for (double v : {fx, fy, cx, cy, k1, k2, k3, p1, p2})
+		if (!std::isfinite(v))
+			return bad("non-finite intrinsics or distortion (NaN or inf)");
+	if (!R.allFinite() || !C.allFinite())
+		return bad("non-finite pose (NaN or inf)");
+	if (!(fx > 0 && fy > 0))
+		return bad("focal length fx = " + std::to_string(fx) + ", fy = " + std::to_string(fy) +
+			   " px: both must be positive");
+	if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || !(R.determinant() > 0))
+		return bad("the rotation is not a rotation matrix (R R^T = I, det R = +1)");
+	if (!(C.z() > 0))
+		return bad("the camera is not above the plane (centre at z = " + std::to_string(C.z()) + " mm)");
+	if (!(R(2, 2) < 0)) // the optical axis, R's third row in world coordinates, must point down
+		return bad("the camera looks away from the plane");
+	return Status::ok();
+}
+
+void CameraModel::distort(double x, double y, double &xd, double &yd) const
+{
+	double r2 = x * x + y * y;
+	double f = 1.0 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+	xd = x * f + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+	yd = y * f + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+}
+
+void CameraModel::undistort(double xd, double yd, double &x, double &y) const
+{
+	// Fixed-point iteration x = (xd - tangential(x)) / radial(x): converges
+	// for the mild distortion of machine-vision lenses.
+	x = xd;
+	y = yd;
 	for (int i = 0; i < 20; i++) {
 		double r2 = x * x + y * y;
-		double f = 1.0 + k1 * r2 + k2 * r2 * r2;
-		x = xd / f;
-		y = yd / f;
+		double f = 1.0 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+		double tx = 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
+		double ty = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+		x = (xd - tx) / f;
+		y = (yd - ty) / f;
 	}
+}
+
+Eigen::Vector3d CameraModel::ray(double u, double v) const
+{
+	double x, y;
+	undistort((u - cx) / fx, (v - cy) / fy, x, y);
 	Eigen::Vector3d d = R.transpose() * Eigen::Vector3d(x, y, 1.0);
 	return d.normalized();
 }
@@ -41,9 +80,9 @@ bool CameraModel::project(const Eigen::Vector3d &X, double &u, double &v) const
 		return false;
 	double x = p.x() / p.z(), y = p.y() / p.z();
 	double r2 = x * x + y * y;
-	double f = 1.0 + k1 * r2 + k2 * r2 * r2;
-	u = fx * x * f + cx;
-	v = fy * y * f + cy;
+	double f = 1.0 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+	u = fx * x * f + cx + fx * (2 * p1 * x * y + p2 * (r2 + 2 * x * x));
+	v = fy * y * f + cy + fy * (p1 * (r2 + 2 * y * y) + 2 * p2 * x * y);
 	return true;
 }
 
