@@ -109,7 +109,8 @@ public:
 			n = -n;
 		s.t = static_cast<float>(best.t);
 		s.z = static_cast<float>(X.z());
-		const Eigen::Vector3d &alb = sc_.objects[s.obj].albedo;
+		const Object &ob = sc_.objects[s.obj];
+		const Eigen::Vector3d alb = ob.texture ? Eigen::Vector3d(ob.albedo.cwiseProduct(ob.texture->at(X))) : ob.albedo;
 		Eigen::Vector3d rad = sc_.radiometry.ambient.cwiseProduct(alb);
 		double cosi = 0, pu = 0, pv = 0;
 		if (lit(X, n, cosi, pu, pv)) {
@@ -246,7 +247,8 @@ Status render_radiance(const Scene &sc, const RgbImage &pattern, cv::Mat &radian
 		long local = 0;
 		for (int x = 0; x < W; x++) {
 			const Sample &c = centre[static_cast<size_t>(y) * W + x];
-			bool edge = sc.render.supersample_all;
+			// Textured surfaces have edges anywhere: always supersampled.
+			bool edge = sc.render.supersample_all || (c.obj >= 0 && sc.objects[c.obj].texture);
 			for (int dy = -1; dy <= 1 && !edge && s > 1; dy++)
 				for (int dx = -1; dx <= 1 && !edge; dx++) {
 					int xx = x + dx, yy = y + dy;

@@ -7,6 +7,9 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include <opencv2/imgproc.hpp>
+
+#include "io/image_file.hpp"
 #include "io/yaml_guard.hpp"
 
 namespace fringe::sim {
@@ -19,6 +22,24 @@ bool Projector::project(const Eigen::Vector3d &X, double &u, double &v) const
 	u = fx * p.x() / p.z() + cx;
 	v = fy * p.y() / p.z() + cy;
 	return true;
+}
+
+Eigen::Vector3d Texture::at(const Eigen::Vector3d &X) const
+{
+	const Eigen::Vector3d d = X - origin;
+	const double s = d.dot(du) / du.squaredNorm(), t = d.dot(dv) / dv.squaredNorm(); // texels
+	if (!(s >= 0 && t >= 0 && s <= rgb.cols && t <= rgb.rows))
+		return Eigen::Vector3d::Ones();
+	const double fs = s - 0.5, ft = t - 0.5; // texel centres at integer coordinates
+	const double x0 = std::floor(fs), y0 = std::floor(ft), ax = fs - x0, ay = ft - y0;
+	auto px = [&](double x, double y) {
+		int c = static_cast<int>(std::min(std::max(x, 0.0), rgb.cols - 1.0));
+		int r = static_cast<int>(std::min(std::max(y, 0.0), rgb.rows - 1.0));
+		const cv::Vec3f &v = rgb.at<cv::Vec3f>(r, c);
+		return Eigen::Vector3d(v[0], v[1], v[2]);
+	};
+	return (px(x0, y0) * (1 - ax) + px(x0 + 1, y0) * ax) * (1 - ay) +
+	       (px(x0, y0 + 1) * (1 - ax) + px(x0 + 1, y0 + 1) * ax) * ay;
 }
 
 bool FaultConfig::any() const
@@ -221,6 +242,9 @@ void read_camera(Reader &rd, const cv::FileNode &n, CameraModel &c)
 	read_pinhole(rd, n, c);
 	rd.num(n, "k1", c.k1);
 	rd.num(n, "k2", c.k2);
+	rd.num(n, "k3", c.k3);
+	rd.num(n, "p1", c.p1);
+	rd.num(n, "p2", c.p2);
 }
 
 void read_radiometry(Reader &rd, const cv::FileNode &n, Radiometry &r)
@@ -279,6 +303,65 @@ void read_faults(Reader &rd, const cv::FileNode &n, FaultConfig &f)
 		rd.fail("faults", "late_ms, trigger_jitter_us, trigger_double_us >= 0 and saturate_gain > 0");
 }
 
+// An albedo image (`texture: FILE`, or a map with `image`) over the face of
+// centre c, in-face axes ex (image columns) and ey (image rows run along -ey,
+// so the image reads unmirrored from the side ez = ex x ey faces), w x h mm.
+// A map may set `center` ([x, y] or [x, y, z]) and `size` [w, h] (planes).
+std::shared_ptr<Texture> read_texture(Reader &rd, const cv::FileNode &n, const std::string &dir, Vec3 c,
+				      const Vec3 &ex, const Vec3 &ey, double w, double h)
+{
+	if (n.empty())
+		return nullptr;
+	std::string file;
+	if (n.isString()) {
+		file = static_cast<std::string>(n);
+	} else if (n.isMap()) {
+		rd.text(n, "image", file);
+		double cc[3] = {c.x(), c.y(), c.z()}, sz[2] = {w, h};
+		if (!n["center"].empty() && n["center"].isSeq() && n["center"].size() == 2) {
+			rd.vec(n, "center", cc, 2);
+			c = Vec3(cc[0], cc[1], c.z());
+		} else {
+			rd.v3(n, "center", c);
+		}
+		rd.vec(n, "size", sz, 2);
+		w = sz[0];
+		h = sz[1];
+	}
+	if (file.empty()) {
+		rd.fail("texture", "expected an image file name or a map with `image`");
+		return nullptr;
+	}
+	if (!(w > 0 && h > 0)) {
+		rd.fail("texture", "size must be positive");
+		return nullptr;
+	}
+	cv::Mat bgr;
+	Status s = read_frame(join(dir, file), bgr);
+	if (!s) {
+		if (rd.err)
+			rd.err = s.context(rd.file + ": texture");
+		return nullptr;
+	}
+	auto t = std::make_shared<Texture>();
+	cv::Mat rgb;
+	cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+	rgb.convertTo(t->rgb, CV_32FC3, 1.0 / 255.0);
+	t->origin = c - ex * (w / 2) + ey * (h / 2);
+	t->du = ex * (w / bgr.cols);
+	t->dv = -ey * (h / bgr.rows);
+	return t;
+}
+
+// Rz(rz) Ry(ry) Rx(rx), degrees: a plate's frame in the world.
+Eigen::Matrix3d tilt_rotation(const double deg[3])
+{
+	const double k = 3.14159265358979323846 / 180.0;
+	return (Eigen::AngleAxisd(deg[2] * k, Vec3::UnitZ()) * Eigen::AngleAxisd(deg[1] * k, Vec3::UnitY()) *
+		Eigen::AngleAxisd(deg[0] * k, Vec3::UnitX()))
+		.toRotationMatrix();
+}
+
 void read_object(Reader &rd, const cv::FileNode &n, const std::string &dir, std::vector<Object> &out, size_t index)
 {
 	Object o;
@@ -301,10 +384,16 @@ void read_object(Reader &rd, const cv::FileNode &n, const std::string &dir, std:
 		Vec3 p(0, 0, z), nn(0, 0, 1);
 		rd.v3(n, "point", p);
 		rd.v3(n, "normal", nn);
-		if (nn.norm() < 1e-9)
+		if (nn.norm() < 1e-9) {
 			rd.fail("normal", "zero vector");
-		else
+		} else {
 			o.shape = make_plane(p, nn);
+			Vec3 ez = nn.normalized(), ex = Vec3::UnitX() - Vec3::UnitX().dot(ez) * ez;
+			if (ex.norm() < 1e-6)
+				ex = ez.unitOrthogonal();
+			ex.normalize();
+			o.texture = read_texture(rd, n["texture"], dir, p, ex, ez.cross(ex), 100, 100);
+		}
 	} else if (t == "box") {
 		double c[2] = {0, 0};
 		Vec3 size(10, 10, 10);
@@ -313,6 +402,36 @@ void read_object(Reader &rd, const cv::FileNode &n, const std::string &dir, std:
 		if (size.minCoeff() <= 0)
 			rd.fail("size", "must be positive");
 		o.shape = make_convex(box_planes(Vec3(c[0], c[1], base + size.z() / 2), size, yaw));
+		const double a = yaw * 3.14159265358979323846 / 180.0;
+		const Vec3 ex(std::cos(a), std::sin(a), 0), ey(-std::sin(a), std::cos(a), 0);
+		o.texture = read_texture(rd, n["texture"], dir, Vec3(c[0], c[1], base + size.z()), ex, ey, size.x(),
+					 size.y()); // on the top face
+	} else if (t == "plate") {
+		// A thin rectangular plate at any pose (a calibration board held in
+		// view): `center` of its top face, `size` [w, h], `thickness`, and
+		// `tilt` [rx, ry, rz] degrees (R = Rz Ry Rx; the top face's normal is
+		// R z); a texture covers the top face.
+		Vec3 c(0, 0, 50);
+		double sz[2] = {100, 100}, th = 3, tilt[3] = {0, 0, 0};
+		rd.v3(n, "center", c);
+		rd.vec(n, "size", sz, 2);
+		rd.num(n, "thickness", th);
+		rd.vec(n, "tilt", tilt, 3);
+		if (!(sz[0] > 0 && sz[1] > 0 && th > 0)) {
+			rd.fail("plate", "size and thickness must be positive");
+			return;
+		}
+		const Eigen::Matrix3d Rb = tilt_rotation(tilt);
+		const Vec3 ex = Rb.col(0), ey = Rb.col(1), ez = Rb.col(2);
+		std::vector<Eigen::Vector4d> pl;
+		for (const auto &[axis, half] : {std::pair<Vec3, double>{ex, sz[0] / 2}, {ey, sz[1] / 2}}) {
+			pl.emplace_back(axis.x(), axis.y(), axis.z(), axis.dot(c) + half);
+			pl.emplace_back(-axis.x(), -axis.y(), -axis.z(), -axis.dot(c) + half);
+		}
+		pl.emplace_back(ez.x(), ez.y(), ez.z(), ez.dot(c));
+		pl.emplace_back(-ez.x(), -ez.y(), -ez.z(), -ez.dot(c) + th);
+		o.shape = make_convex(pl);
+		o.texture = read_texture(rd, n["texture"], dir, c, ex, ey, sz[0], sz[1]);
 	} else if (t == "wedge") {
 		double c[2] = {0, 0}, width = 40, height = 20, length = 100, apex = 0;
 		rd.vec(n, "center", c, 2);
@@ -397,7 +516,7 @@ void read_object(Reader &rd, const cv::FileNode &n, const std::string &dir, std:
 		o.shape = make_mesh(m);
 	} else {
 		rd.fail("type", "unknown object type '" + t +
-					"' (plane, box, wedge, sphere, blade, steps, mesh)");
+					"' (plane, box, plate, wedge, sphere, blade, steps, mesh)");
 		return;
 	}
 	if (o.shape)

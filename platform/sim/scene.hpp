@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include "core/camera_model.hpp"
 #include "core/status.hpp"
@@ -73,11 +74,23 @@ struct FaultConfig {
 	bool any() const;
 };
 
+// An albedo image laid on a planar face: texel (c, r) covers the square
+// origin + [c, c+1) du + [r, r+1) dv (world mm), its value at its centre;
+// between centres bilinear, beyond the last ones the edge texel. A point
+// whose projection falls outside the image keeps the object's own albedo.
+struct Texture {
+	cv::Mat rgb;              // CV_32FC3, R, G, B reflectance factors 0..1
+	Eigen::Vector3d origin = Eigen::Vector3d::Zero(), du = Eigen::Vector3d::UnitX(), dv = Eigen::Vector3d::UnitY();
+	// The factor at world point X (1, 1, 1 outside the image).
+	Eigen::Vector3d at(const Eigen::Vector3d &X) const;
+};
+
 struct Object {
 	std::string name;
 	std::string type;
 	std::shared_ptr<const Shape> shape;
 	Eigen::Vector3d albedo = Eigen::Vector3d::Constant(0.85); // camera-channel reflectance R, G, B
+	std::shared_ptr<const Texture> texture; // times albedo where it covers the surface (null: none)
 };
 
 struct Scene {

@@ -1,0 +1,8 @@
+%YAML:1.0
+---
+# Camera calibration view 1 of 15: the 9 x 6 chessboard (8 mm squares) held
+# in view at a tilt, lit by the room (the projector dark).
+include: board_room.yaml
+name: board_01
+objects:
+  - { type: plate, name: board, center: [20.3, 61.1, 40.0], tilt: [0, 0, 0], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }
