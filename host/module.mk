@@ -3,7 +3,7 @@
 HOST_PKGS := opencv4 eigen3 libcamera libgpiod libusb-1.0 libdrm
 HOST_PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags $(HOST_PKGS) 2>/dev/null)
 # OpenCV: only the modules we use (its .pc lists all of them).
-HOST_PKG_LIBS := -lopencv_imgcodecs -lopencv_imgproc -lopencv_core \
+HOST_PKG_LIBS := -lopencv_calib3d -lopencv_imgcodecs -lopencv_imgproc -lopencv_core \
 	$(shell $(PKG_CONFIG) --libs libcamera libgpiod libusb-1.0 libdrm 2>/dev/null)
 CXXFLAGS_HOST += $(HOST_PKG_CFLAGS)
 
