@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "calib/calibrate.hpp"
+#include "calib/camera_calib.hpp"
 #include "calib_common.hpp"
 #include "boards.hpp"
 #include "cli.hpp"
@@ -40,7 +41,10 @@ options:
   --compensate N            run the compensation loop first, at most N iterations (default 0: off)
   --profile FILE            use a compensated profile from `fringe compensate`
   --pattern FILE            pattern description (default: the default pattern at the projector size)
-  --camera-scene SCENE      recorded frames: take the camera model from this scene file
+  --camera FILE             the camera file of `fringe calibrate-camera` (OpenCV YAML with the
+                            plane pose): x, y of the points; without one the calibration gives
+                            heights only
+  --camera-scene SCENE      sim only: take the true camera model from this scene file
   --verify SCENE            sim: measure this scene afterwards and report the height error
   --wait SECONDS            interactive: before each capture wait for Enter (at most SECONDS;
                             default 600 on a real head)
@@ -130,6 +134,36 @@ struct Verify {
 	double lateral_rms = 0;           // x, y of the points vs the ground-truth surface point
 };
 
+// x, y of the points against the true surface points, RMS mm, after the
+// best rotation about z and shift (the plane frame of a calibrated camera is
+// where the board lay: its origin and direction are the user's choice).
+double lateral_rms(const std::vector<Eigen::Vector2d> &p, const std::vector<Eigen::Vector2d> &q)
+{
+	if (p.empty())
+		return 0;
+	Eigen::Vector2d mp = Eigen::Vector2d::Zero(), mq = Eigen::Vector2d::Zero();
+	for (size_t i = 0; i < p.size(); i++) {
+		mp += p[i];
+		mq += q[i];
+	}
+	mp /= double(p.size());
+	mq /= double(q.size());
+	double sc = 0, ss = 0; // q rotated by a onto p: maximise cos a sc + sin a ss
+	for (size_t i = 0; i < p.size(); i++) {
+		Eigen::Vector2d a = p[i] - mp, b = q[i] - mq;
+		sc += a.x() * b.x() + a.y() * b.y();
+		ss += a.y() * b.x() - a.x() * b.y();
+	}
+	const double ang = std::atan2(ss, sc), c = std::cos(ang), s = std::sin(ang);
+	double e2 = 0;
+	for (size_t i = 0; i < p.size(); i++) {
+		Eigen::Vector2d b = q[i] - mq;
+		Eigen::Vector2d d = p[i] - mp - Eigen::Vector2d(c * b.x() - s * b.y(), s * b.x() + c * b.y());
+		e2 += d.squaredNorm();
+	}
+	return std::sqrt(e2 / double(p.size()));
+}
+
 Status verify(const calib::Calibration &cal, const std::string &file, double scale, Verify &v)
 {
 	sim::Scene sc;
@@ -169,7 +203,8 @@ Status verify(const calib::Calibration &cal, const std::string &file, double sca
 		std::nth_element(up.begin(), up.begin() + long(up.size() / 2), up.end());
 		top = up[up.size() / 2];
 	}
-	double s1 = 0, sa = 0, s2 = 0, t1 = 0, t2 = 0, l2 = 0;
+	double s1 = 0, sa = 0, s2 = 0, t1 = 0, t2 = 0;
+	std::vector<Eigen::Vector2d> pts, truth;
 	for (int y = 0; y < gt.height_mm.rows; y++)
 		for (int x = 0; x < gt.height_mm.cols; x++) {
 			float g = gt.height_mm.at<float>(y, x), m = r.height_mm.at<float>(y, x);
@@ -189,17 +224,19 @@ Status verify(const calib::Calibration &cal, const std::string &file, double sca
 					t2 += e * e;
 				}
 			}
-			Eigen::Vector3d X;
+			Eigen::Vector3d X; // the true surface point, through the scene's own camera
 			cv::Vec3f p = r.points.at<cv::Vec3f>(y, x);
-			if (std::isfinite(p[0]) && cal.camera.point_at_height(x, y, g, X))
-				l2 += (p[0] - X.x()) * (p[0] - X.x()) + (p[1] - X.y()) * (p[1] - X.y());
+			if (std::isfinite(p[0]) && sc.camera.point_at_height(x, y, g, X)) {
+				pts.emplace_back(p[0], p[1]);
+				truth.emplace_back(X.x(), X.y());
+			}
 		}
 	if (v.pixels) {
 		v.mean = s1 / v.pixels;
 		v.mae = sa / v.pixels;
 		v.rms = std::sqrt(s2 / v.pixels);
-		v.lateral_rms = std::sqrt(l2 / v.pixels);
 	}
+	v.lateral_rms = lateral_rms(pts, truth);
 	if (v.top_pixels > v.top_gross) {
 		v.top_mean = t1 / (v.top_pixels - v.top_gross);
 		v.top_rms = std::sqrt(t2 / (v.top_pixels - v.top_gross));
@@ -226,7 +263,7 @@ Status wait_enter(const Args &a, double seconds, const std::string &prompt)
 Status run(const Args &a)
 {
 	Status s = a.only({"reference", "targets", "objects", "model", "compensate", "profile", "pattern", "camera-scene",
-			   "verify", "wait", "seed", "camera-scale", "out", "board", "config"});
+			   "camera", "verify", "wait", "seed", "camera-scale", "out", "board", "config"});
 	if (!s)
 		return s;
 	long iters, seed;
@@ -295,9 +332,16 @@ Status run(const Args &a)
 		pw = sc.projector.width;
 		ph = sc.projector.height;
 	}
+	if (a.has("camera")) {
+		if (a.has("camera-scene"))
+			return {Error::Usage, "--camera and --camera-scene exclude each other"};
+		if (!(s = calib::load_camera_file(a.str("camera"), camera)))
+			return s;
+	}
 	if (board.real) {
 		Head &h = board.real->head;
-		camera = h.camera_model;
+		if (!a.has("camera"))
+			camera = h.camera_model;
 		pw = h.display->width();
 		ph = h.display->height();
 		cw = h.camera_config.width;
@@ -306,8 +350,8 @@ Status run(const Args &a)
 			return {Error::Usage, "board " + board.real->name + ": set the camera size in the board file "
 					      "(the calibration is made for one frame size)"};
 	} else if (board.sim) {
-		cw = camera.width;
-		chh = camera.height;
+		cw = board.first->camera.width;
+		chh = board.first->camera.height;
 	} else {
 		cv::Mat f0;
 		RgbImage none;
@@ -316,6 +360,10 @@ Status run(const Args &a)
 		cw = static_cast<uint32_t>(f0.cols);
 		chh = static_cast<uint32_t>(f0.rows);
 	}
+	if (camera.present() && (camera.width != cw || camera.height != chh))
+		return {Error::Calibration, "the camera model is for " + std::to_string(camera.width) + "x" +
+						    std::to_string(camera.height) + " frames, these are " +
+						    std::to_string(cw) + "x" + std::to_string(chh)};
 	auto pat = std::make_unique<fringe_pattern>();
 	if (!(s = load_or_default_pattern(a, pw, ph, *pat)))
 		return s;
