@@ -89,7 +89,9 @@ Status run(const Args &a)
 		return s;
 
 	Json j;
-	j.begin_object().str("calib", a.str("calib")).begin_array("frames");
+	j.begin_object().str("calib", a.str("calib"));
+	warnings_json(j, c);
+	j.begin_array("frames");
 	Status last = Status::ok();
 	long ok = 0;
 	for (size_t i = 0; i < frames.size(); i++) {

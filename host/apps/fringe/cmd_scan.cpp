@@ -61,6 +61,7 @@ Status run(const Args &a)
 	Json j;
 	j.begin_object().str("board", board.name).str("source", board.source).str("out", a.str("out"));
 	result_json(j, r, sum);
+	warnings_json(j, c);
 	j.num("frame_after_pattern_ms", (st.frame_ns - st.on_ns) / 1e6).boolean("by_trigger", st.by_trigger);
 	j.integer("stale_skipped", st.stale).integer("dropped_retried", st.dropped);
 	char line[160];

@@ -115,7 +115,9 @@ Status run(const Args &a)
 	j.begin_object().str("board", board.name).integer("frames", n).num("seconds", secs);
 	j.num("fps", n / std::max(secs, 1e-9)).num("latency_median_ms", med);
 	j.integer("dropped", long(dropped)).integer("stale", long(stale)).integer("no_fringes", no_fringes);
-	j.integer("written", written_sets).boolean("ok", s.is_ok()).end_object();
+	j.integer("written", written_sets).boolean("ok", s.is_ok());
+	warnings_json(j, c);
+	j.end_object();
 	if (a.json)
 		std::printf("%s\n", j.text().c_str());
 	char line[200];

@@ -52,7 +52,21 @@ Status load_calibrated(const Args &a, uint32_t width, uint32_t height, Calibrate
 	out.cal = std::make_unique<calib::Calibration>();
 	if (!(s = calib::load(a.str("calib"), *out.cal, width, height)))
 		return s;
+	if (!out.cal->camera.valid()) {
+		out.warnings.push_back(kNoCameraWarning);
+		info(a, std::string("warning: ") + kNoCameraWarning);
+	}
 	return calib::make_decoder(*out.cal, out.decoder, unsigned(threads));
+}
+
+const char *const kNoCameraWarning = "no camera model: heights only (run fringe calibrate-camera)";
+
+void warnings_json(Json &j, const Calibrated &c)
+{
+	j.begin_array("warnings");
+	for (const auto &w : c.warnings)
+		j.str(nullptr, w);
+	j.end_array();
 }
 
 Status open_calibrated_head(const Args &a, Board &board, Calibrated &c, ScanOptions &so)
@@ -75,7 +89,11 @@ Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &op
 		s = calib::apply(*c.cal, r);
 	if (!s || dir.empty())
 		return s;
-	return write_outputs(r, opt, dir, written, summary);
+	if (c.cal->camera.valid())
+		return write_outputs(r, opt, dir, written, summary);
+	OutputOptions heights_only = opt; // no x, y: no cloud (kNoCameraWarning)
+	heights_only.ply = false;
+	return write_outputs(r, heights_only, dir, written, summary);
 }
 
 void result_json(Json &j, const ScanResult &r, const OutputSummary &sum)

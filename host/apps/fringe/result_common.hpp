@@ -23,7 +23,13 @@ namespace fringe::cli {
 struct Calibrated {
 	std::unique_ptr<calib::Calibration> cal;
 	Decoder decoder;
+	std::vector<std::string> warnings; // also printed on stderr when loaded
 };
+// A calibration without a camera model gives heights but no x, y: no
+// cloud.ply is written and this is the warning.
+extern const char *const kNoCameraWarning;
+// The "warnings" list of a --json summary.
+void warnings_json(Json &j, const Calibrated &c);
 Status load_calibrated(const Args &a, uint32_t width, uint32_t height, Calibrated &out);
 
 // For scan and stream: the head (--board ...), its calibration checked
