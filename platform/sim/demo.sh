@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job on the simulated head, as a user would run it with the fringe
 # command: make the pattern, compensate projector gamma and crosstalk on the
-# reference plane, calibrate on planes of known height (checked on a gauge
-# block), then scan the experiment scenes and compare with ground truth.
+# reference plane, calibrate the camera from chessboard views, calibrate on
+# planes of known height (checked on a gauge block), then scan the experiment
+# scenes and compare with ground truth.
 #
 #   FRINGE=build/x86_64/bin/fringe OUT=out/demo platform/sim/demo.sh
 set -euo pipefail
@@ -20,11 +21,26 @@ log "compensate: pre-distort the pattern on the bare reference plane"
 "$fringe" compensate --scene $S/plane_0.yaml --pattern "$out/pattern/pattern.yaml" \
 	--out "$out/compensation" --json > "$out/compensation.json"
 
+log "calibrate-camera: 15 views of a chessboard, then the board lying on the plane"
+views=$(ls $S/camera/board_[0-9]*.yaml | paste -sd, -)
+"$fringe" calibrate-camera --views "$views" --plane $S/camera/board_plane.yaml --report "$out/camera" \
+	--out "$out/camera.yaml" --json > "$out/camera_calibration.json"
+
 log "calibrate: reference plane, planes at 10, 20, 30, 40 mm; verify on the 25 mm gauge block"
-"$fringe" calibrate --reference $S/plane_0.yaml \
+"$fringe" calibrate --reference $S/plane_0.yaml --camera "$out/camera.yaml" \
 	--targets $S/plane_10.yaml=10,$S/plane_20.yaml=20,$S/plane_30.yaml=30,$S/plane_40.yaml=40 \
 	--pattern "$out/pattern/pattern.yaml" --profile "$out/compensation/profile.yaml" \
 	--verify $S/gauge_block.yaml --out "$out/calib.yaml" --json > "$out/calibration.json"
+
+# The camera calibration against the simulator's camera, and the lateral
+# accuracy of the gauge block's cloud with the calibrated camera.
+cj=$(cat "$out/camera_calibration.json")
+val() { grep -o "\"$2\":[^,}]*" <<< "$1" | head -1 | sed 's/^[^:]*://'; } # the first $2 in JSON $1
+truth=$(grep -o '"sim_truth":{[^}]*}' <<< "$cj")
+lateral=$(grep -o '"lateral_rms_mm":[^,}]*' "$out/calibration.json" | sed 's/.*://')
+printf '{"views":%s,"rms_px":%s,"fx":%s,"fy":%s,"cx":%s,"cy":%s,"focal_error_percent":%s,"principal_point_error_px":%s,"lateral_rms_mm":%s}\n' \
+	"$(val "$cj" views)" "$(val "$cj" rms_px)" "$(val "$cj" fx)" "$(val "$cj" fy)" "$(val "$cj" cx)" "$(val "$cj" cy)" \
+	"$(val "$truth" focal_error_percent)" "$(val "$truth" principal_point_error_px)" "$lateral" > "$out/camera.json"
 
 rows=()
 for sc in $scenes; do
@@ -51,6 +67,10 @@ for r in "${rows[@]}"; do
 		"$(field "$r" max_mm)" "$(awk "BEGIN{print 100*$(field "$r" coverage)}")" \
 		"$(awk "BEGIN{print 100*$(field "$r" gross_rate)}")"
 done
-printf '\nresults in %s: calib.yaml, compensation/ (pattern, phase_error.png), and per scene\n' "$out"
+cam=$(cat "$out/camera.json")
+printf '\ncamera calibration from %s board views against the simulated camera\n' "$(val "$cam" views)"
+printf '%-28s %10.4f\n' "reprojection RMS px" "$(val "$cam" rms_px)" "focal error %" "$(val "$cam" focal_error_percent)" \
+	"principal point error px" "$(val "$cam" principal_point_error_px)" "lateral RMS mm (gauge block)" "$(val "$cam" lateral_rms_mm)"
+printf '\nresults in %s: camera.yaml, camera.json, camera/ (corners, residuals), calib.yaml, compensation/ (pattern, phase_error.png), and per scene\n' "$out"
 printf 'height.png, height.tiff, mask.png, cloud.ply, preview.png, profile_*.csv/png, report.png;\n'
 printf 'accuracy.json holds the table above.\n'
