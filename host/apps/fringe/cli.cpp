@@ -76,7 +76,8 @@ Status Args::only(const std::vector<std::string> &known, const std::vector<const
 static bool is_flag(const std::string &key)
 {
 	static const char *flags[] = {"json", "quiet", "verbose", "help", "ascii", "organised", "stages",
-				      "keep-going", "no-compensate", "force", "list", "eval", "latest", "no-repeat", "version"};
+				      "keep-going", "no-compensate", "force", "list", "eval", "latest", "no-repeat", "version",
+				      "skip-bad"};
 	for (const char *f : flags)
 		if (key == f)
 			return true;

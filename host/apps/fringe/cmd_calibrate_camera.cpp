@@ -185,6 +185,8 @@ Status run(const Args &a)
 		}
 		views.push_back(v);
 	}
+	if (!(s = calib::enough_views(views.size(), opt)))
+		return s;
 	calib::BoardView pv;
 	cv::Mat plane_img;
 	if (!(s = take(a.str("plane"), pv, &plane_img)))

@@ -154,14 +154,22 @@ Status find_board(const cv::Mat &image, const std::string &name, const CameraCal
 	return Status::ok();
 }
 
+Status enough_views(size_t n, const CameraCalibOptions &opt)
+{
+	if (n >= static_cast<size_t>(opt.min_views))
+		return Status::ok();
+	return fail(std::to_string(n) + " views with the board, at least " + std::to_string(opt.min_views) +
+		    " are needed (tilted in different directions)");
+}
+
 Status calibrate_camera(const std::vector<BoardView> &views, const BoardView &plane_view, cv::Size size,
 			const CameraCalibOptions &opt, CameraModel &cam, CameraCalibReport &rep)
 {
 	const BoardSpec &b = opt.board;
 	const size_t n = static_cast<size_t>(b.cols) * b.rows;
-	if (static_cast<int>(views.size()) < opt.min_views)
-		return fail(std::to_string(views.size()) + " views with the board, at least " +
-			    std::to_string(opt.min_views) + " are needed (tilted in different directions)");
+	Status s = enough_views(views.size(), opt);
+	if (!s)
+		return s;
 	for (const auto &v : views)
 		if (v.corners.size() != n)
 			return fail(v.name + ": " + std::to_string(v.corners.size()) + " corners, expected " + std::to_string(n));
@@ -256,10 +264,7 @@ Status calibrate_camera(const std::vector<BoardView> &views, const BoardView &pl
 	const Eigen::Vector3d t = tb + RB * Eigen::Vector3d(0, 0, b.thickness_mm);
 	cam.C = -cam.R.transpose() * t;
 	rep.camera_height_mm = cam.C.z();
-	Status s = cam.check("calibrate-camera: " + plane_view.name);
-	if (!s)
-		return s;
-	return Status::ok();
+	return cam.check("calibrate-camera: " + plane_view.name);
 }
 
 Status save_camera_file(const std::string &path, const CameraModel &cam, const CameraCalibReport *rep)

@@ -61,6 +61,9 @@ struct CameraCalibReport {
 // found (absent, of another size, out of view), blurred or saturated.
 Status find_board(const cv::Mat &image, const std::string &name, const CameraCalibOptions &opt, BoardView &out);
 
+// Error::Calibration unless n views reach opt.min_views.
+Status enough_views(size_t n, const CameraCalibOptions &opt);
+
 // Intrinsics and distortion from the views (each from find_board; k1, k2
 // always, p1, p2 and k3 where they lower the RMS by 5 %), then
 // the plane pose from plane_view. Fills cam (width, height, fx .. k3, R, C)
