@@ -200,6 +200,51 @@ row calib-other-camera-decode 4 "expects"            "$(D c10)" -- cfile c10 cal
 row calib-other-camera-scan   6 "camera"           "$(D c11)" -- "$FRINGE" scan --scene cuboid_beam.yaml \
 	--calib cal_other_size.yaml --out "$(D c11)"
 
+echo "bad_input: camera calibration and camera files"
+# OpenCV camera YAML with one value spoiled at a time (fx, R, t, a matrix shape).
+camfile() { # name K R t
+	printf '%%YAML:1.0\n---\nimage_width: 128\nimage_height: 32\n' > "$1"
+	printf 'camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [%s]\n' "$2" >> "$1"
+	printf 'distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [0, 0, 0, 0, 0]\n' >> "$1"
+	printf 'plane_R: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [%s]\n' "$3" >> "$1"
+	printf 'plane_t: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [%s]\n' "$4" >> "$1"
+}
+K="2000, 0, 63.5, 0, 2000, 15.5, 0, 0, 1" R="1, 0, 0, 0, -1, 0, 0, 0, -1" t="0, 0, 600"
+camfile cam_fx0.yaml "0, 0, 63.5, 0, 2000, 15.5, 0, 0, 1" "$R" "$t"
+camfile cam_r0.yaml "$K" "0, 0, 0, 0, 0, 0, 0, 0, 0" "$t"
+camfile cam_below.yaml "$K" "$R" "0, 0, -600"
+camfile cam_shape.yaml "2000, 0, 63.5, 0, 2000, 15.5" "$R" "$t"
+camfile cam_other_size.yaml "$K" "$R" "$t"
+sed -i 's/image_width: 128/image_width: 640/' cam_other_size.yaml
+calcam() { local o=$1 f=$2; "$FRINGE" calibrate --reference plane_0.yaml --targets plane_10.yaml=10 --camera "$f" \
+	--out "$(D "$o")/cal.yaml"; }
+row camera-file-fx-zero       6 "focal length"     "$(D k1)" -- calcam k1 cam_fx0.yaml
+row camera-file-r-zero        6 "not a rotation"   "$(D k2)" -- calcam k2 cam_r0.yaml
+row camera-file-below-plane   6 "not above the plane" "$(D k3)" -- calcam k3 cam_below.yaml
+row camera-file-matrix-shape  4 "camera_matrix must be a 3 x 3" "$(D k4)" -- calcam k4 cam_shape.yaml
+row camera-file-other-size    6 "128x32"           "$(D k5)" -- calcam k5 cam_other_size.yaml
+row camera-file-missing       3 "nothere.yaml"     "$(D k6)" -- calcam k6 nothere.yaml
+row calibrate-camera-no-board 6 "good/frame.png: no 9 x 6 chessboard" "$(D k7)" -- "$FRINGE" calibrate-camera \
+	--views good/frame.png,good/frame.png,good/frame.png,good/frame.png,good/frame.png --plane good/frame.png \
+	--out "$(D k7)/camera.yaml"
+row calibrate-camera-size     2 "board-size"       "$(D k8)" -- "$FRINGE" calibrate-camera --views good/frame.png \
+	--plane good/frame.png --board-size 9x9 --out "$(D k8)/camera.yaml"
+row calibrate-camera-skip-all 6 "0 views with the board" "$(D k9)" -- "$FRINGE" calibrate-camera --skip-bad \
+	--views black.png,noise.png,good/frame.png --plane good/frame.png --out "$(D k9)/camera.yaml"
+# A calibration from recorded frames and no camera: heights, no cloud, a warning.
+"$FRINGE" sim --quiet --scene plane_0.yaml --pattern pat/pattern.png --out f0 || die "sim plane_0"
+"$FRINGE" sim --quiet --scene plane_10.yaml --pattern pat/pattern.png --out f10 || die "sim plane_10"
+"$FRINGE" sim --quiet --scene plane_20.yaml --pattern pat/pattern.png --out f20 || die "sim plane_20"
+"$FRINGE" calibrate --quiet --reference f0/frame.png --targets f10/frame.png=10,f20/frame.png=20 --pattern pat/pattern.yaml \
+	--out cal_nocam.yaml || die "calibrate without a camera"
+row no-camera-heights-only    0 "no camera model: heights only" "$(D k10)" -- "$FRINGE" decode --calib cal_nocam.yaml \
+	--out "$(D k10)" good/frame.png
+if [ -e "$(D k10)/cloud.ply" ] || [ ! -e "$(D k10)/height.tiff" ]; then
+	fail=$((fail + 1)); echo "  FAIL  no-camera-heights-only: cloud.ply written or height.tiff missing"; fi
+"$FRINGE" decode --quiet --json --calib cal_nocam.yaml --out "$(D k11)" good/frame.png > nocam.json 2>/dev/null
+grep -q '"warnings":\["no camera model: heights only (run fringe calibrate-camera)"\]' nocam.json || {
+	fail=$((fail + 1)); echo "  FAIL  no-camera-json: no warnings list in $(cat nocam.json)"; }
+
 echo "bad_input: absurd parameters"
 row pattern-period-zero       2 "period"           "$(D p1)" -- "$FRINGE" pattern --period 0 --out "$(D p1)"
 row pattern-period-negative   2 "period"           "$(D p2)" -- "$FRINGE" pattern --period -16 --out "$(D p2)"

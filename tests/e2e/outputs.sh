@@ -68,7 +68,7 @@ expect 2 "fringe without a command" "$fringe"
 grep -q "usage: fringe <command>" "$work/out.txt" "$work/err.txt" || bad "fringe without a command prints no usage"
 expect 0 "fringe --help" "$fringe" --help
 cmds=$(sed -n '/^commands:/,/^$/p' "$work/out.txt" | awk 'NR > 1 && NF {print $1}')
-for c in pattern sim scan decode calibrate compensate stream eval devices; do
+for c in pattern sim scan decode calibrate calibrate-camera compensate stream eval devices; do
 	grep -qx "$c" <<< "$cmds" || bad "fringe --help does not list the command $c"
 done
 say "  commands: $(echo $cmds)"
