@@ -53,7 +53,7 @@ options:
   --out FILE            the camera file (YAML)
 
 example:
-  fringe calibrate-camera --views "$(ls platform/sim/scenes/camera/board_*.yaml | paste -sd,)" \
+  fringe calibrate-camera --views "$(ls platform/sim/scenes/camera/board_[0-9]*.yaml | paste -sd,)" \
     --plane platform/sim/scenes/camera/board_plane.yaml --out out/camera.yaml
 )usage";
 

@@ -1,0 +1,338 @@
+// Camera calibration: the camera model's distortion and checks, textured
+// board scenes of the simulator, corner finding and its refusals, the
+// calibration against the simulator's true camera, and the camera file.
+// Runs from tests/, so scenes are ../platform/sim/scenes.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "calib/camera_calib.hpp"
+#include "platform/sim/render.hpp"
+
+// Last: check.h defines macros (fail) that clash with the standard library.
+#include <check.h>
+
+using namespace fringe;
+
+static const std::string kCam = "../platform/sim/scenes/camera/";
+
+static sim::Scene scene(const std::string &file)
+{
+	sim::Scene sc;
+	Status s = sim::load_scene(kCam + file, sc);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	return sc;
+}
+
+// The scene under a dark projector (room light only), as calibrate-camera renders it.
+static cv::Mat render_dark(const sim::Scene &sc, uint64_t seed)
+{
+	RgbImage dark;
+	dark.width = sc.projector.width;
+	dark.height = sc.projector.height;
+	dark.rgb.assign(size_t(dark.width) * dark.height * 3, 0);
+	cv::Mat f;
+	Status s = sim::render(sc, dark, seed, f, nullptr);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	return f;
+}
+
+static std::string board_file(int i)
+{
+	char b[32];
+	std::snprintf(b, sizeof b, "board_%02d.yaml", i);
+	return b;
+}
+
+START_TEST(test_distortion_roundtrip)
+{
+	CameraModel c;
+	c.width = 1280, c.height = 960, c.fx = 4000, c.fy = 4010, c.cx = 640, c.cy = 480;
+	c.k1 = -0.1, c.k2 = 0.05, c.k3 = -0.02, c.p1 = 0.001, c.p2 = -0.0015;
+	for (double x = -0.2; x <= 0.2; x += 0.05)
+		for (double y = -0.15; y <= 0.15; y += 0.05) {
+			double xd, yd, xu, yu;
+			c.distort(x, y, xd, yd);
+			c.undistort(xd, yd, xu, yu);
+			ck_assert_msg(std::abs(xu - x) < 1e-12 && std::abs(yu - y) < 1e-12, "undistort(distort(%g, %g))", x, y);
+		}
+	// project and ray agree with OpenCV's projectPoints for the same model.
+	c.C = Eigen::Vector3d(10, 20, 600);
+	c.R = Eigen::Vector3d(1, -1, -1).asDiagonal(); // looking straight down
+	std::vector<cv::Point3f> X{{30, 40, 0}, {-50, 70, 12}, {80, -20, 5}};
+	cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+	cv::Mat d = (cv::Mat_<double>(1, 5) << c.k1, c.k2, c.p1, c.p2, c.k3);
+	cv::Mat R = (cv::Mat_<double>(3, 3) << 1, 0, 0, 0, -1, 0, 0, 0, -1), rv;
+	cv::Rodrigues(R, rv);
+	Eigen::Vector3d t = -c.R * c.C;
+	cv::Mat tv = (cv::Mat_<double>(3, 1) << t(0), t(1), t(2));
+	std::vector<cv::Point2f> uv;
+	cv::projectPoints(X, rv, tv, K, d, uv);
+	for (size_t i = 0; i < X.size(); i++) {
+		double u, v;
+		ck_assert(c.project(Eigen::Vector3d(X[i].x, X[i].y, X[i].z), u, v));
+		ck_assert_msg(std::abs(u - uv[i].x) < 1e-3 && std::abs(v - uv[i].y) < 1e-3, "project vs OpenCV: %g %g / %g %g",
+			      u, v, uv[i].x, uv[i].y);
+		Eigen::Vector3d P;
+		ck_assert(c.point_at_height(u, v, X[i].z, P));
+		ck_assert_msg((P - Eigen::Vector3d(X[i].x, X[i].y, X[i].z)).norm() < 1e-6, "ray back to the point");
+	}
+}
+END_TEST
+
+START_TEST(test_model_check)
+{
+	sim::Scene sc = scene("board_room.yaml");
+	ck_assert(sc.camera.check("rig").is_ok());
+	struct Case {
+		const char *what;
+		void (*spoil)(CameraModel &);
+		const char *says;
+	} cases[] = {
+		{"fx = 0", [](CameraModel &m) { m.fx = 0; }, "focal length"},
+		{"fy < 0", [](CameraModel &m) { m.fy = -5; }, "focal length"},
+		{"R = 0", [](CameraModel &m) { m.R.setZero(); }, "not a rotation"},
+		{"R mirrored", [](CameraModel &m) { m.R.row(0) *= -1; }, "not a rotation"},
+		{"NaN k1", [](CameraModel &m) { m.k1 = NAN; }, "non-finite"},
+		{"inf C", [](CameraModel &m) { m.C.x() = INFINITY; }, "non-finite"},
+		{"below the plane", [](CameraModel &m) { m.C.z() = -600; }, "not above the plane"},
+		{"looking up", [](CameraModel &m) { m.R = Eigen::Matrix3d::Identity(); }, "looks away"},
+		{"no size", [](CameraModel &m) { m.width = 0; }, "image size"},
+	};
+	for (const auto &k : cases) {
+		CameraModel m = sc.camera;
+		k.spoil(m);
+		Status s = m.check("cam");
+		ck_assert_msg(!s && s.code() == Error::Calibration, "%s accepted", k.what);
+		ck_assert_msg(s.message().find(k.says) != std::string::npos, "%s: '%s'", k.what, s.message().c_str());
+	}
+}
+END_TEST
+
+// The textured plate: the corners found lie where the true camera sees the
+// board's corners (texture mapping, renderer and detector agree).
+START_TEST(test_board_render_truth)
+{
+	sim::Scene sc = scene("board_plane.yaml");
+	cv::Mat f = render_dark(sc, 3);
+	calib::CameraCalibOptions opt;
+	calib::BoardView v;
+	Status s = calib::find_board(f, "board_plane", opt, v);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	ck_assert_int_eq(v.corners.size(), 54);
+	// board_plane.yaml: top face centre (12, 64, 3), turned 4 deg; the 9 x 6
+	// inner corners are 8 mm apart about that centre.
+	const double a = 4 * M_PI / 180;
+	const Eigen::Vector3d ex(std::cos(a), std::sin(a), 0), ey(-std::sin(a), std::cos(a), 0);
+	double worst = 0, s2 = 0;
+	for (const auto &c : v.corners) {
+		double best = 1e9;
+		for (int j = 0; j < 6; j++)
+			for (int i = 0; i < 9; i++) {
+				Eigen::Vector3d X = Eigen::Vector3d(12, 64, 3) + (i - 4) * 8.0 * ex + (j - 2.5) * 8.0 * ey;
+				double u, w;
+				ck_assert(sc.camera.project(X, u, w));
+				best = std::min(best, std::hypot(u - c.x, w - c.y));
+			}
+		worst = std::max(worst, best);
+		s2 += best * best;
+	}
+	std::printf("board truth: corners vs true projections RMS %.4f px, worst %.4f px, blur %.2f px\n",
+		    std::sqrt(s2 / 54), worst, v.blur_px);
+	ck_assert_msg(worst < 0.15, "a corner %.3f px from the truth", worst);
+	ck_assert_msg(v.blur_px > 0.5 && v.blur_px < 2.0, "blur estimate %.2f px", v.blur_px);
+}
+END_TEST
+
+START_TEST(test_find_board_refusals)
+{
+	calib::CameraCalibOptions opt;
+	calib::BoardView v;
+	// No board: the table alone.
+	Status s = calib::find_board(render_dark(scene("board_room.yaml"), 1), "table.png", opt, v);
+	ck_assert(!s && s.code() == Error::Calibration);
+	ck_assert_msg(s.message().find("table.png") != std::string::npos && s.message().find("no 9 x 6") != std::string::npos,
+		      "%s", s.message().c_str());
+	// A board of another size than asked for.
+	sim::Scene sc = scene("board_01.yaml");
+	cv::Mat f = render_dark(sc, 1);
+	calib::CameraCalibOptions wrong = opt;
+	wrong.board.cols = 8;
+	wrong.board.rows = 5;
+	s = calib::find_board(f, "b01.png", wrong, v);
+	ck_assert_msg(!s && s.message().find("no 8 x 5") != std::string::npos, "%s", s.message().c_str());
+	// Blurred (a defocus of 4 px on top of the render's) and saturated (3 times the exposure).
+	cv::Mat blurred, bright;
+	cv::GaussianBlur(f, blurred, cv::Size(), 4.0);
+	f.convertTo(bright, CV_8UC3, 3.0);
+	s = calib::find_board(blurred, "blurred.png", opt, v);
+	ck_assert_msg(!s && s.code() == Error::Calibration && s.message().find("blurred.png") != std::string::npos &&
+			      (s.message().find("blurred (") != std::string::npos || s.message().find("no 9 x 6") != std::string::npos),
+		      "%s", s.message().c_str());
+	s = calib::find_board(bright, "bright.png", opt, v);
+	ck_assert_msg(!s && s.message().find("bright.png") != std::string::npos && s.message().find("saturated") != std::string::npos,
+		      "%s", s.message().c_str());
+	// The sharp, well exposed view passes.
+	s = calib::find_board(f, "b01.png", opt, v);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+}
+END_TEST
+
+// Exact corners of a known camera: a calibration of views all parallel to
+// the image is refused, and too few views are.
+START_TEST(test_degenerate_and_few)
+{
+	calib::CameraCalibOptions opt;
+	cv::Mat K = (cv::Mat_<double>(3, 3) << 4000, 0, 640, 0, 4000, 480, 0, 0, 1), d = cv::Mat::zeros(1, 5, CV_64F);
+	std::vector<cv::Point3f> obj;
+	for (int j = 0; j < 6; j++)
+		for (int i = 0; i < 9; i++)
+			obj.emplace_back(i * 8.f, j * 8.f, 0.f);
+	std::vector<calib::BoardView> views;
+	for (int k = 0; k < 8; k++) {
+		calib::BoardView v;
+		v.name = "flat_" + std::to_string(k) + ".png";
+		cv::Mat rv = (cv::Mat_<double>(3, 1) << 0, 0, 0.2 * k), tv = (cv::Mat_<double>(3, 1) << -40 + 5 * k, -25 + 3 * k, 550);
+		cv::projectPoints(obj, rv, tv, K, d, v.corners);
+		views.push_back(v);
+	}
+	CameraModel cam;
+	calib::CameraCalibReport rep;
+	Status s = calib::calibrate_camera(views, views[0], cv::Size(1280, 960), opt, cam, rep);
+	ck_assert_msg(!s && s.code() == Error::Calibration && s.message().find("degenerate") != std::string::npos,
+		      "%s", s.message().c_str());
+	std::vector<calib::BoardView> few(views.begin(), views.begin() + 3);
+	s = calib::calibrate_camera(few, views[0], cv::Size(1280, 960), opt, cam, rep);
+	ck_assert_msg(!s && s.message().find("3 views") != std::string::npos, "%s", s.message().c_str());
+}
+END_TEST
+
+// The whole procedure on the simulated head against its true camera.
+START_TEST(test_calibrate_against_truth)
+{
+	calib::CameraCalibOptions opt;
+	std::vector<calib::BoardView> views;
+	sim::Scene truth = scene("board_plane.yaml");
+	for (int i = 1; i <= 15; i++) {
+		calib::BoardView v;
+		Status s = calib::find_board(render_dark(scene(board_file(i)), 100 + i), board_file(i), opt, v);
+		ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+		views.push_back(v);
+	}
+	calib::BoardView pv;
+	Status s = calib::find_board(render_dark(truth, 7), "board_plane.yaml", opt, pv);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	CameraModel cam;
+	calib::CameraCalibReport rep;
+	s = calib::calibrate_camera(views, pv, cv::Size(1280, 960), opt, cam, rep);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	const CameraModel &t = truth.camera;
+	const double fe = 100 * std::max(std::abs(cam.fx / t.fx - 1), std::abs(cam.fy / t.fy - 1));
+	const double pe = std::hypot(cam.cx - t.cx, cam.cy - t.cy);
+	std::printf("camera calibration: %zu views, RMS %.4f px, fx %.2f fy %.2f (true %.2f): %.4f %%, "
+		    "cx %.2f cy %.2f (true %.2f %.2f): %.3f px, k1 %.4f (%.4f) k2 %.4f (%.4f), height %.2f mm (true %.2f)\n",
+		    views.size(), rep.rms_px, cam.fx, cam.fy, t.fx, fe, cam.cx, cam.cy, t.cx, t.cy, pe, cam.k1, t.k1, cam.k2,
+		    t.k2, cam.C.z(), t.C.z());
+	ck_assert_msg(rep.rms_px <= 0.15, "reprojection RMS %.3f px", rep.rms_px);
+	ck_assert_msg(fe <= 0.1, "focal length off by %.3f %%", fe);
+	ck_assert_msg(pe <= 0.5, "principal point off by %.3f px", pe);
+	ck_assert_msg(std::abs(cam.C.z() - t.C.z()) < 1.0, "camera height %.2f mm, true %.2f", cam.C.z(), t.C.z());
+	ck_assert_msg(rep.uncovered.empty(), "the shipped views leave %s uncovered", rep.uncovered.front().c_str());
+	// The camera file round trip.
+	char dir[] = "/tmp/check_camera_XXXXXX";
+	ck_assert(mkdtemp(dir));
+	const std::string path = std::string(dir) + "/camera.yaml";
+	ck_assert(calib::save_camera_file(path, cam, &rep).is_ok());
+	CameraModel back;
+	s = calib::load_camera_file(path, back);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	ck_assert(back.width == cam.width && back.height == cam.height);
+	for (double e : {back.fx - cam.fx, back.cy - cam.cy, back.k1 - cam.k1, back.p2 - cam.p2, back.k3 - cam.k3,
+			 (back.R - cam.R).norm(), (back.C - cam.C).norm()})
+		ck_assert_msg(std::abs(e) < 1e-9, "round trip changed a value by %g", e);
+	unlink(path.c_str());
+	rmdir(dir);
+}
+END_TEST
+
+// Camera files that fail: each with its own message, Calibration or BadInput.
+START_TEST(test_camera_file_refusals)
+{
+	char dir[] = "/tmp/check_camera_XXXXXX";
+	ck_assert(mkdtemp(dir));
+	const std::string path = std::string(dir) + "/cam.yaml";
+	auto write = [&](const std::string &K, const std::string &R, const std::string &t, const std::string &d) {
+		std::ofstream f(path);
+		f << "%YAML:1.0\n---\nimage_width: 1280\nimage_height: 960\n"
+		  << "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [" << K << "]\n"
+		  << "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: " << (d.empty() ? 0 : 5)
+		  << "\n   dt: d\n   data: [" << d << "]\n"
+		  << "plane_R: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [" << R << "]\n"
+		  << "plane_t: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [" << t << "]\n";
+	};
+	const std::string K = "4000, 0, 640, 0, 4000, 480, 0, 0, 1", R = "1, 0, 0, 0, -1, 0, 0, 0, -1", t = "0, 0, 600",
+			  d = "0.01, 0, 0, 0, 0";
+	CameraModel c;
+	write(K, R, t, d);
+	Status s = calib::load_camera_file(path, c);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	ck_assert(std::abs(c.C.z() - 600) < 1e-9 && c.k1 == 0.01);
+	struct Case {
+		std::string K, R, t, d;
+		Error code;
+		const char *says;
+	} cases[] = {
+		{"0, 0, 640, 0, 4000, 480, 0, 0, 1", R, t, d, Error::Calibration, "focal length"},
+		{K, "0, 0, 0, 0, 0, 0, 0, 0, 0", t, d, Error::Calibration, "not a rotation"},
+		{K, R, "0, 0, -600", d, Error::Calibration, "not above the plane"},
+		{K, R, t, ".nan, 0, 0, 0, 0", Error::Calibration, "non-finite"},
+		{K, R, t, "", Error::BadInput, "distortion_coefficients must be"},
+		{"4000, 0, 640, 0, 4000, 480", R, t, d, Error::BadInput, "camera_matrix must be a 3 x 3"},
+		{"4000, 1, 640, 0, 4000, 480, 0, 0, 1", R, t, d, Error::Calibration, "[fx 0 cx; 0 fy cy; 0 0 1]"},
+	};
+	for (const auto &k : cases) {
+		write(k.K, k.R, k.t, k.d);
+		s = calib::load_camera_file(path, c);
+		ck_assert_msg(!s && s.code() == k.code && s.message().find(k.says) != std::string::npos, "'%s' for %s",
+			      s.message().c_str(), k.says);
+	}
+	s = calib::load_camera_file(std::string(dir) + "/none.yaml", c);
+	ck_assert(!s && s.code() == Error::NotFound);
+	unlink(path.c_str());
+	rmdir(dir);
+}
+END_TEST
+
+static Suite *camera_suite()
+{
+	Suite *s = suite_create("camera");
+	TCase *m = tcase_create("model");
+	tcase_add_test(m, test_distortion_roundtrip);
+	tcase_add_test(m, test_model_check);
+	tcase_add_test(m, test_camera_file_refusals);
+	tcase_add_test(m, test_degenerate_and_few);
+	suite_add_tcase(s, m);
+	TCase *b = tcase_create("board");
+	tcase_set_timeout(b, 600);
+	tcase_add_test(b, test_board_render_truth);
+	tcase_add_test(b, test_find_board_refusals);
+	tcase_add_test(b, test_calibrate_against_truth);
+	suite_add_tcase(s, b);
+	return s;
+}
+
+int main()
+{
+	SRunner *r = srunner_create(camera_suite());
+	srunner_run_all(r, CK_NORMAL);
+	int failed = srunner_ntests_failed(r);
+	srunner_free(r);
+	return failed == 0 ? 0 : 1;
+}
