@@ -122,6 +122,7 @@ Status run(const Args &a)
 	j.integer("written", written_sets).integer("png_clipped", png_clipped).boolean("ok", s.is_ok());
 	if (!s)
 		j.str("error", s.context("stream").message()).integer("exit", s.exit_code());
+	warnings_json(j, c);
 	j.end_object();
 	if (a.json)
 		std::printf("%s\n", j.text().c_str());

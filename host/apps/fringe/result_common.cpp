@@ -17,7 +17,21 @@ Status load_calibrated(const Args &a, uint32_t width, uint32_t height, Calibrate
 	out.cal = std::make_unique<calib::Calibration>();
 	if (!(s = calib::load(a.str("calib"), *out.cal, width, height)))
 		return s;
+	if (!out.cal->camera.valid()) {
+		out.warnings.push_back(kNoCameraWarning);
+		info(a, std::string("warning: ") + kNoCameraWarning);
+	}
 	return calib::make_decoder(*out.cal, out.decoder, unsigned(threads));
+}
+
+const char *const kNoCameraWarning = "no camera model: heights only (run fringe calibrate-camera)";
+
+void warnings_json(Json &j, const Calibrated &c)
+{
+	j.begin_array("warnings");
+	for (const auto &w : c.warnings)
+		j.str(nullptr, w);
+	j.end_array();
 }
 
 Status open_calibrated_head(const Args &a, Board &board, Calibrated &c, ScanOptions &so)
@@ -36,8 +50,11 @@ Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &op
 		s = calib::apply(*c.cal, r);
 	if (!s || dir.empty())
 		return s;
+	OutputOptions o = opt;
+	if (!c.cal->camera.valid()) // no x, y: no cloud and no mesh (kNoCameraWarning)
+		o.ply = o.mesh = o.ply_normals = false;
 	OutputSummary sum;
-	s = write_outputs(r, opt, dir, written, &sum);
+	s = write_outputs(r, o, dir, written, &sum);
 	if (s && sum.png.clipped > 0) // a loss is never silent
 		std::fprintf(stderr, "\n%s: height.png: %ld valid heights outside its range %g .. %g mm written as 0 "
 				     "(invalid); height.tiff and cloud.ply keep them (--png-strict refuses)\n",
