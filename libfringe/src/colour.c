@@ -25,10 +25,12 @@
  * unless the neighbour reflects c less: then, within W of the boundary, the
  * min takes the neighbour's lower value wherever the stretch between the
  * pixel and the boundary holds no peak of c; such a pixel is recognised by
- * its own neighbourhood of 1.5 periods being brighter in c than that value,
- * and takes the other side's).
+ * its own neighbourhood of 1.5 periods being brighter in some channel than
+ * that side's value, and takes the other side's, in all three channels: a
+ * side chosen per channel would mix the two surfaces' channels and lift a
+ * dark grey surface beside the white plane).
  *
- * Cost: the line is cut into blocks of 8 px; each channel's maximum per
+ * Cost: the line is cut into blocks of 16 px; each channel's maximum per
  * block is one comparison per pixel, and the rest runs on blocks: the
  * windows are whole blocks (W rounded), their sliding maximum is van Herk /
  * Gil-Werman (blocks of W + 1, prefix and suffix maxima inside each,
@@ -46,9 +48,9 @@
 #define DEFAULT_GAIN_MAX_Q4 128 /* 8.0 */
 #define DEFAULT_VAL_MIN 24
 
-/* Blocks of BLOCK px: the reflectance is estimated per block, which costs
+/* Blocks of BLOCK px (0.8 of the default camera period): the reflectance is estimated per block, which costs
  * one comparison per pixel and channel; the windows are whole blocks. */
-#define BLOCK 8u
+#define BLOCK 16u
 
 int fringe__colour_init(struct fringe_colour_stage *cs, const struct fringe_colour_config *cfg,
 			const struct fringe_pattern *pat, uint32_t period_q16, uint32_t len)
@@ -111,16 +113,19 @@ static uint32_t blocks_of(uint32_t len)
 
 size_t fringe__colour_workspace(uint32_t len)
 {
-	/* block maxima, prefix, suffix (nb each) and R (3 nb), then the gains (3 nb, u16) */
-	return 6u * (size_t)blocks_of(len) + 6u * (size_t)blocks_of(len) + 8u;
+	/* block maxima, prefix, suffix (nb each), R and the higher side (3 nb
+	 * each), the side flags (nb), then the gains (3 nb, u16) */
+	return FRINGE__ALIGN8(10u * (size_t)blocks_of(len)) + 6u * (size_t)blocks_of(len);
 }
 
-/* R of one channel from its block maxima e (nb): the min of the one-sided
- * window peaks, w blocks on each side, into r. pre and suf: scratch of nb. */
-static void channel_peaks(const uint8_t *e, uint32_t nb, uint32_t w, uint32_t h, uint8_t *pre, uint8_t *suf,
-			  uint8_t *r)
+/* One channel from its block maxima e (nb): the one-sided window peaks, w
+ * blocks on each side, the lower into lo and the higher into hi, and in
+ * near bit c the blocks whose own neighbourhood (h blocks each side) is
+ * brighter than lo by a quarter. pre and suf: scratch of nb. */
+static void channel_peaks(const uint8_t *e, uint32_t nb, uint32_t w, uint32_t h, uint32_t c, uint8_t *pre,
+			  uint8_t *suf, uint8_t *lo, uint8_t *hi, uint8_t *near)
 {
-	uint32_t j, b = w + 1u, k, whole = 0;
+	uint32_t j, b = w + 1u, k, whole = 0, i;
 
 	for (j = 0, k = 0; j < nb; j++, k++) {
 		if (k == b)
@@ -129,28 +134,25 @@ static void channel_peaks(const uint8_t *e, uint32_t nb, uint32_t w, uint32_t h,
 		whole = FRINGE__MAX(whole, e[j]);
 	}
 	/* suffix maxima: blocks of b end before each multiple of b, and at the end */
-	for (j = nb; j-- > 0;) {
-		bool end = j + 1u == nb || (j + 1u) % b == 0;
+	for (j = nb, k = (nb - 1u) % b; j-- > 0; k = k ? k - 1u : b - 1u) {
+		bool end = j + 1u == nb || k == b - 1u;
 
 		suf[j] = end ? e[j] : FRINGE__MAX(suf[j + 1], e[j]);
 	}
 	for (j = 0; j < nb; j++) {
 		bool left = j >= w, right = j + w < nb;
 		uint32_t lv = left ? FRINGE__MAX(suf[j - w], pre[j]) : 0u;
-		uint32_t rv = right ? FRINGE__MAX(suf[j], pre[j + w]) : 0u;
-
-		uint32_t lo = FRINGE__MIN(lv, rv), near = 0, i;
+		uint32_t rv = right ? FRINGE__MAX(suf[j], pre[j + w]) : 0u, m = 0;
 
 		if (left && right) {
-			/* the lower side is this surface's unless the pixel's own
-			 * neighbourhood (h blocks each side) is brighter than it by a
-			 * quarter: then the pixel lies on the brighter surface, near its
-			 * edge, where the other window saw no peak of c */
+			lo[j] = (uint8_t)FRINGE__MIN(lv, rv);
+			hi[j] = (uint8_t)FRINGE__MAX(lv, rv);
 			for (i = j > h ? j - h : 0u; i <= j + h && i < nb; i++)
-				near = FRINGE__MAX(near, e[i]);
-			r[j] = (uint8_t)(4u * near > 5u * lo ? FRINGE__MAX(lv, rv) : lo);
+				m = FRINGE__MAX(m, e[i]);
+			if (4u * m > 5u * lo[j])
+				near[j] |= (uint8_t)(1u << c);
 		} else {
-			r[j] = (uint8_t)(left ? lv : right ? rv : whole);
+			lo[j] = hi[j] = (uint8_t)(left ? lv : right ? rv : whole);
 		}
 	}
 }
@@ -159,19 +161,22 @@ bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *sr
 			 uint32_t bi, uint32_t len, uint32_t sat, uint8_t *ws, uint8_t *lifted_rgb, uint8_t *refl_rgb)
 {
 	uint32_t nb = blocks_of(len), idx[3], c, j, b;
-	uint8_t *e = ws, *pre = ws + nb, *suf = ws + 2u * nb, *r = ws + 3u * nb;
-	uint16_t *g = (uint16_t *)(void *)(ws + FRINGE__ALIGN8(6u * (size_t)nb));
+	uint8_t *e = ws, *pre = ws + nb, *suf = ws + 2u * nb, *r = ws + 3u * nb, *hi = ws + 6u * nb, *near = ws + 9u * nb;
+	uint16_t *g = (uint16_t *)(void *)(ws + FRINGE__ALIGN8(10u * (size_t)nb));
 	bool lift = false;
 	const uint8_t *p;
 
 	idx[0] = ri;
 	idx[1] = 1;
 	idx[2] = bi;
-	/* block maxima of the three channels in one pass; r holds them (RGB planes) until the windows */
-	for (b = 0, p = src; b < nb; b++) {
+	/* block maxima of the three channels in one pass, over every other
+	 * pixel (a fringe's peak is at least 8 px wide at 16 px per period and
+	 * more: within 1 px of it the intensity is within 2.4 % of the top);
+	 * r holds them (RGB planes) until the windows */
+	for (b = 0; b < nb; b++) {
 		uint32_t m0 = 0, m1 = 0, m2 = 0, j1 = FRINGE__MIN((b + 1u) * BLOCK, len);
 
-		for (j = b * BLOCK; j < j1; j++, p += step) {
+		for (j = b * BLOCK, p = src + (size_t)j * step; j < j1; j += 2u, p += 2u * (size_t)step) {
 			m0 = FRINGE__MAX(m0, p[ri]);
 			m1 = FRINGE__MAX(m1, p[1]);
 			m2 = FRINGE__MAX(m2, p[bi]);
@@ -180,12 +185,22 @@ bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *sr
 		r[nb + b] = (uint8_t)FRINGE__MIN((m1 * cs->wb_q12[1] + 2048u) >> 12, 255u);
 		r[2u * nb + b] = (uint8_t)FRINGE__MIN((m2 * cs->wb_q12[2] + 2048u) >> 12, 255u);
 	}
+	memset(near, 0, nb);
 	for (c = 0; c < 3; c++) {
 		uint32_t w = (cs->window[c] + BLOCK / 2u) / BLOCK;
 
 		memcpy(e, r + (size_t)c * nb, nb);
-		channel_peaks(e, nb, FRINGE__MAX(w, 1u), cs->near_blocks, pre, suf, r + (size_t)c * nb);
+		channel_peaks(e, nb, FRINGE__MAX(w, 1u), cs->near_blocks, c, pre, suf, r + (size_t)c * nb,
+			      hi + (size_t)c * nb, near);
 	}
+	/* the side of a block, one for its three channels: the lower windows'
+	 * (its surface's, beside a brighter one), unless a channel of its own
+	 * neighbourhood is brighter than that (it lies on the brighter surface,
+	 * near its edge): then the higher windows' */
+	for (b = 0; b < nb; b++)
+		if (near[b] & 7u)
+			for (c = 0; c < 3; c++)
+				r[(size_t)c * nb + b] = hi[(size_t)c * nb + b];
 	/* the gains of each block */
 	for (b = 0; b < nb; b++) {
 		uint32_t rc[3], rmax = 0, thr;
@@ -206,9 +221,16 @@ bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *sr
 		}
 	}
 	if (refl_rgb)
-		for (j = 0; j < len; j++)
-			for (c = 0; c < 3; c++)
-				refl_rgb[3u * j + c] = r[(size_t)c * nb + j / BLOCK];
+		for (b = 0; b < nb; b++) {
+			uint8_t v0 = r[b], v1 = r[nb + b], v2 = r[2u * nb + b];
+			uint32_t j1 = FRINGE__MIN((b + 1u) * BLOCK, len);
+
+			for (j = b * BLOCK; j < j1; j++) {
+				refl_rgb[3u * j] = v0;
+				refl_rgb[3u * j + 1u] = v1;
+				refl_rgb[3u * j + 2u] = v2;
+			}
+		}
 	if (!lift)
 		return false;
 	for (j = 0, p = src; j < len; j++, p += step) {

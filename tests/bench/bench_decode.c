@@ -6,7 +6,8 @@
  * second, the ratio to a memcpy of the frame and to one plain RGB -> HSV
  * pass (fringe_rgb_to_hsv_row) measured in the same run (medians of the
  * repeats), workspace and table bytes, and the cost of the colour stage
- * (fringe/colour.h): decode time with it on over off, 1 thread, the two
+ * (fringe/colour.h): decode time with it on (and the surface colour plane)
+ * over off, 1 thread, the two
  * timed alternately in the same run (median of the ratios, colour_ratio).
  * --json prints one JSON object.
  * Options: --json, --repeat N, --sizes WxH[,WxH...], --text-aarch64 BYTES.
@@ -239,12 +240,16 @@ int main(int argc, char **argv)
 			free(jobs[0].work);
 			jobs[0].work = malloc(ws_c);
 			jobs[0].ws = ws_c;
-			decode_once(&dec_c, &img, &out, jobs, 1);
+			struct fringe_decode_out out_c = out;
+
+			out_c.surface_rgb = malloc(3 * n); /* as the host asks for it */
+			decode_once(&dec_c, &img, &out_c, jobs, 1);
 			for (a = 0; a < repeat; a++) {
 				double off = decode_once(&dec, &img, &out, jobs, 1);
 
-				rt[a] = decode_once(&dec_c, &img, &out, jobs, 1) / off;
+				rt[a] = decode_once(&dec_c, &img, &out_c, jobs, 1) / off;
 			}
+			free(out_c.surface_rgb);
 			ratio = median(rt, repeat);
 			if (!json)
 				printf("%4ux%-5u   1 colour stage on / off: %.3f\n", W, H, ratio);

@@ -57,7 +57,7 @@ struct fringe_colour_stage {
 	uint8_t lit[3];       /* the pattern lights camera channel R, G, B with some colour */
 	uint32_t window[3];   /* W of R, G, B, px */
 	uint32_t lift_u8, gain_max_q8, val_min;
-	uint32_t near_blocks; /* a pixel's neighbourhood for the side check, blocks of 8 px */
+	uint32_t near_blocks; /* a pixel's neighbourhood for the side check, blocks of 16 px */
 	uint32_t wb_q12[3];   /* white balance 4096 * 4096 / response */
 };
 
