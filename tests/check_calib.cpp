@@ -315,6 +315,15 @@ static void loop_case(double gamma, double xt, double max_final)
 	DecodeSetupReport setup;
 	Status s = measure_decode_setup(f, cal, setup);
 	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	// the channel mixing fitted on the plane is the scene's crosstalk (largest diagonal 1)
+	ck_assert(cal.colour_mix.measured);
+	const Eigen::Matrix3d &X = sc->radiometry.crosstalk;
+	double worst = 0;
+	for (int c = 0; c < 3; c++)
+		for (int q = 0; q < 3; q++)
+			worst = std::max(worst, std::abs(cal.colour_mix.m[c][q] - X(c, q) / X.diagonal().maxCoeff()));
+	std::printf("loop gamma %.1f crosstalk %.2f: colour mixing off the scene's by %.4f at most\n", gamma, xt, worst);
+	ck_assert_msg(worst < 0.01, "colour mixing off by %g", worst); /* measured 0.003 */
 	CompensateOptions opt;
 	CompensateResult res;
 	s = compensate(cap, cal, opt, res);
