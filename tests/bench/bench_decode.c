@@ -10,7 +10,7 @@
  * thread (ratio_opencv_hsv, the outside yardstick); every repeat times all
  * of them in turn and the figures are medians over the repeats. Also
  * workspace and table bytes, and the cost of the colour stage
- * (fringe/colour.h): decode time with it on over off, 1 thread, best path,
+ * (fringe/colour.h): decode time with it on (and the surface colour plane) over off, 1 thread, best path,
  * the two timed alternately in the same run (median of the ratios,
  * colour_ratio). --json prints one JSON object.
  * Options: --json, --repeat N, --sizes WxH[,WxH...], --text-aarch64 BYTES.
@@ -270,12 +270,16 @@ int main(int argc, char **argv)
 			free(jobs[0].work);
 			jobs[0].work = malloc(ws_c);
 			jobs[0].ws = ws_c;
-			decode_once(&dec_c, &img, &out, jobs, 1);
+			struct fringe_decode_out out_c = out;
+
+			out_c.surface_rgb = malloc(3 * n); /* as the host asks for it */
+			decode_once(&dec_c, &img, &out_c, jobs, 1);
 			for (a = 0; a < repeat; a++) {
 				double off = decode_once(&dec[npaths - 1], &img, &out, jobs, 1);
 
-				rt[a] = decode_once(&dec_c, &img, &out, jobs, 1) / off;
+				rt[a] = decode_once(&dec_c, &img, &out_c, jobs, 1) / off;
 			}
+			free(out_c.surface_rgb);
 			ratio = median(rt, repeat);
 			if (!json)
 				printf("%4ux%-5u   1 colour stage on / off: %.3f\n", W, H, ratio);
