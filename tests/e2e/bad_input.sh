@@ -114,6 +114,8 @@ sed '0,/geometric: \[ [^,]*,/s//geometric: [ .inf,/' cal.yaml > cal_inf.yaml
 sed 's/^period_q16: .*/period_q16: 0./' cal.yaml > cal_period0.yaml
 sed 's/^format: .*/format: something-else/' cal.yaml > cal_format.yaml
 cp good.png cal_is_image.yaml
+# Larger than its 128 x 32 camera allows (32 bytes per pixel + 4 MiB).
+{ cat cal.yaml; head -c 5000000 /dev/zero | tr '\0' '#'; } > cal_too_large.yaml
 grep -q '\.nan' cal_nan.yaml && grep -q '\.inf' cal_inf.yaml || die "cal NaN/inf variants"
 
 # Output destinations.
@@ -195,6 +197,7 @@ row calib-inf                 6 "checksum"          "$(D c5)" -- cfile c5 cal_in
 row calib-period-zero         6 ""                 "$(D c6)" -- cfile c6 cal_period0.yaml
 row calib-other-format        6 "not a fringe calibration" "$(D c7)" -- cfile c7 cal_format.yaml
 row calib-is-an-image         6 ""                 "$(D c8)" -- cfile c8 cal_is_image.yaml
+row calib-too-large-for-camera 6 "too large"        "$(D c12)" -- cfile c12 cal_too_large.yaml
 row calib-is-a-folder         6 ""                 "$(D c9)" -- cfile c9 "$T"
 row calib-other-camera-decode 4 "expects"            "$(D c10)" -- cfile c10 cal_other_size.yaml
 row calib-other-camera-scan   6 "camera"           "$(D c11)" -- "$FRINGE" scan --scene cuboid_beam.yaml \
@@ -318,14 +321,17 @@ extra stale-temps-removed "$([ -z "$(find "$(D stale)" -name '.*tmp*')" ] || ech
 "$FRINGE" decode --quiet --calib cal.yaml --outputs all --out "$(D whole)" good.png
 "$FRINGE" decode --quiet --calib cal.yaml --outputs tiff --out "$(D whole)" good.png
 extra result-replaced-whole "$([ "$(ls "$(D whole)" | tr '\n' ' ')" = "height.tiff summary.json " ] || echo "holds: $(ls "$(D whole)" | tr '\n' ' ')")"
-# SIGINT during a run of many frames: exit 130, a message, finished folders complete, no temporary file.
+# SIGTERM during a run of many frames (sent once the first folder is published): exit 143, a
+# message, finished folders complete, no temporary file. (A background job of a script ignores
+# SIGINT, as the shell asks; the fault injector raises SIGINT in a foreground run.)
 mkdir -p many && for i in $(seq 1 40); do cp good.png many/f$i.png; done
 "$FRINGE" decode --calib cal.yaml --outputs all --out "$(D int)" many > /dev/null 2> int.err & pid=$!
-sleep 1.5; kill -INT $pid; rc=0; wait $pid || rc=$?
-extra sigint-stops-cleanly "$([ $rc = 130 ] && grep -q 'stopped by SIGINT' int.err && [ -z "$(find "$(D int)" -name '.*tmp*')" ] || echo "exit $rc, $(find "$(D int)" -name '.*tmp*' | head -2) $(tail -c 200 int.err)")"
+for i in $(seq 1 600); do [ -e "$(D int)/f1/summary.json" ] && break; sleep 0.1; done
+kill -TERM $pid; rc=0; wait $pid || rc=$?
+extra sigterm-stops-cleanly "$([ $rc = 143 ] && grep -q 'stopped by SIGTERM' int.err && [ -z "$(find "$(D int)" -name '.*tmp*')" ] || echo "exit $rc, $(find "$(D int)" -name '.*tmp*' | head -2) $(tail -c 200 int.err)")"
 n_int=$(ls "$(D int)" 2>/dev/null | wc -l)
 bad_sets=0; for d in "$(D int)"/*/; do [ -d "$d" ] && { $PY "$ROOT/tests/faults/check_set.py" "$d" > /dev/null || bad_sets=$((bad_sets + 1)); }; done
-extra sigint-finished-sets-complete "$([ $bad_sets = 0 ] && [ "$n_int" -lt 40 ] || echo "$bad_sets incomplete of $n_int (40 = not interrupted)")"
+extra sigterm-finished-sets-complete "$([ $bad_sets = 0 ] && [ "$n_int" -lt 40 ] || echo "$bad_sets incomplete of $n_int (40 = not interrupted)")"
 
 echo "bad_input: $rows rows, $pass passed, $fail failed, $gaps known gaps"
 [ "$fail" = 0 ]

@@ -117,6 +117,14 @@ int renameat2(int da, const char *a, int db, const char *b, unsigned flags)
 	return real_renameat2(da, a, db, b, flags);
 }
 
+/* A job started in the background of a script inherits SIGINT ignored, and
+ * fringe leaves it so; the injected SIGINT stands for a terminal's Ctrl-C,
+ * so the process starts with the default disposition, as in a foreground run. */
+__attribute__((constructor)) static void foreground(void)
+{
+	signal(SIGINT, SIG_DFL);
+}
+
 __attribute__((destructor)) static void report(void)
 {
 	const char *f = getenv("FRINGE_FAULT_COUNT");

@@ -434,9 +434,9 @@ bool all_finite(const cv::Mat &m)
 namespace {
 
 // The file's size limit follows from its camera: the per-pixel maps take
-// about 17.3 bytes per pixel (measured at 1280 x 960: base64 of a, b as
-// float, the reference phase as int32 and its coverage byte), so 24 bytes
-// per pixel and 4 MiB for the rest. The camera size is read from the head
+// about 20 bytes per pixel (a, b as float, the reference phase as int32 and
+// its coverage byte: 13 bytes in base64 lines; 24.6 MB measured at
+// 1280 x 960), so 32 bytes per pixel and 4 MiB for the rest. The camera size is read from the head
 // of the file (camera_width, camera_height lines); a head without them gets
 // the limit of the largest frame (64 Mpx).
 size_t size_limit(const std::string &path)
@@ -457,7 +457,7 @@ size_t size_limit(const std::string &path)
 				px = cw * ch;
 		}
 	}
-	return size_t(24 * px + (uint64_t(4) << 20));
+	return size_t(32 * px + (uint64_t(4) << 20));
 }
 
 } // namespace

@@ -25,7 +25,11 @@ void install_stop_handlers()
 	sa.sa_handler = on_stop;
 	sigemptyset(&sa.sa_mask);
 	sa.sa_flags = SA_RESTART; // blocking calls go on; the loops ask stop_signal()
-	sigaction(SIGINT, &sa, nullptr);
+	// A SIGINT ignored by the parent (a shell's background job) stays
+	// ignored, as the shell meant; SIGTERM is always caught.
+	struct sigaction old = {};
+	if (sigaction(SIGINT, nullptr, &old) == 0 && old.sa_handler != SIG_IGN)
+		sigaction(SIGINT, &sa, nullptr);
 	sigaction(SIGTERM, &sa, nullptr);
 }
 
