@@ -2,7 +2,9 @@
  * NEON row kernels (aarch64; 32-bit ARM built with -mfpu=neon and used
  * where the CPU reports NEON). Bit-exact with the C kernels, which also take
  * the tails and the cases a kernel leaves to them (noted at each). NEON has
- * no gather: table entries are read per lane through small stack arrays.
+ * no gather: table entries are read per lane through small stack arrays
+ * (the arccos, all table reads, stays C: a NEON version counted as many
+ * instructions per pixel under qemu).
  */
 #include "internal.h"
 
@@ -109,7 +111,7 @@ static void gather_row_neon(const struct fringe__gather_row *g, const uint8_t *p
 	fringe__gather_row_c(g, p, step, n - j, v + j, pflag + j, code + j);
 }
 
-/* Low-pass filter, 8 pixels a step: u16 sums of the folded taps times the
+/* Low-pass filter, 16 pixels a step: u16 sums of the folded taps times the
  * Q15 tap accumulated in u32 (vmlal), the same integer sum as C. */
 static void filter_row_neon(const uint8_t *v_pad, uint32_t len, const uint16_t *kernel_q15, uint32_t taps,
 			    uint32_t *acc, uint16_t *out_q8)
@@ -121,74 +123,30 @@ static void filter_row_neon(const uint8_t *v_pad, uint32_t len, const uint16_t *
 		fringe__filter_q8(v_pad, len, kernel_q15, taps, acc, out_q8);
 		return;
 	}
-	for (; j + 8 <= len; j += 8) {
-		uint16x8_t x = vmovl_u8(vld1_u8(c + j));
-		uint32x4_t a0 = vmlal_n_u16(vdupq_n_u32(64), vget_low_u16(x), kernel_q15[r]);
-		uint32x4_t a1 = vmlal_n_u16(vdupq_n_u32(64), vget_high_u16(x), kernel_q15[r]);
+	for (; j + 16 <= len; j += 16) {
+		uint8x16_t x = vld1q_u8(c + j);
+		uint16x8_t x0 = vmovl_u8(vget_low_u8(x)), x1 = vmovl_u8(vget_high_u8(x));
+		uint16_t kc = kernel_q15[r];
+		uint32x4_t a0 = vmlal_n_u16(vdupq_n_u32(64), vget_low_u16(x0), kc);
+		uint32x4_t a1 = vmlal_n_u16(vdupq_n_u32(64), vget_high_u16(x0), kc);
+		uint32x4_t a2 = vmlal_n_u16(vdupq_n_u32(64), vget_low_u16(x1), kc);
+		uint32x4_t a3 = vmlal_n_u16(vdupq_n_u32(64), vget_high_u16(x1), kc);
 
 		for (t = 1; t <= r; t++) {
-			uint16x8_t s = vaddl_u8(vld1_u8(c + j - t), vld1_u8(c + j + t));
+			uint8x16_t lo = vld1q_u8(c + j - t), hi = vld1q_u8(c + j + t);
+			uint16x8_t s0 = vaddl_u8(vget_low_u8(lo), vget_low_u8(hi)), s1 = vaddl_u8(vget_high_u8(lo), vget_high_u8(hi));
+			uint16_t k = kernel_q15[r + t];
 
-			a0 = vmlal_n_u16(a0, vget_low_u16(s), kernel_q15[r + t]);
-			a1 = vmlal_n_u16(a1, vget_high_u16(s), kernel_q15[r + t]);
+			a0 = vmlal_n_u16(a0, vget_low_u16(s0), k);
+			a1 = vmlal_n_u16(a1, vget_high_u16(s0), k);
+			a2 = vmlal_n_u16(a2, vget_low_u16(s1), k);
+			a3 = vmlal_n_u16(a3, vget_high_u16(s1), k);
 		}
 		vst1q_u16(out_q8 + j, vcombine_u16(vshrn_n_u32(a0, 7), vshrn_n_u32(a1, 7)));
+		vst1q_u16(out_q8 + j + 8, vcombine_u16(vshrn_n_u32(a2, 7), vshrn_n_u32(a3, 7)));
 	}
 	if (j < len)
 		fringe__filter_q8(v_pad + j, len - j, kernel_q15, taps, acc, out_q8 + j);
-}
-
-/* Arccos row, 8 pixels a step; writes up to 7 entries beyond j1. N and the
- * folding in NEON, the table entries per lane (fringe__acos_half_turn16). */
-static void demod_seg_neon(const struct fringe__demod_seg *s, const uint16_t *vf_q8, uint32_t j0, uint32_t j1,
-			   uint16_t *norm_q15, uint16_t *wrapped_turn16, uint8_t *mod)
-{
-	const uint32x4_t U = vdupq_n_u32(s->U), L = vdupq_n_u32(s->L), recip = vdupq_n_u32(s->recip);
-	const uint32x4_t full = vdupq_n_u32(32768), half = vdupq_n_u32(16384);
-	const uint32x4_t base = vdupq_n_u32(s->rising ? 0 : 32768u);
-	const uint8x8_t mod8 = vdup_n_u8((uint8_t)s->mod8);
-	uint32_t j, k, ma[8], ra[8];
-
-	if (s->modv == 0) { /* N = 0 throughout */
-		fringe__demod_seg_c(s, vf_q8, j0, j1, norm_q15, wrapped_turn16, mod);
-		return;
-	}
-	for (j = j0; j < j1; j += 8) {
-		uint16x8_t v8 = vld1q_u16(vf_q8 + j);
-		uint32x4_t n[2], up[2], w[2];
-
-		for (k = 0; k < 2; k++) {
-			uint32x4_t v = vmovl_u16(k ? vget_high_u16(v8) : vget_low_u16(v8)), q;
-
-			/* N = ((v - L) recip + 2^15) >> 16 between L and U; 0 at or below L, 1 at or above U */
-			n[k] = vshrq_n_u32(vmlaq_u32(vdupq_n_u32(32768), vsubq_u32(v, L), recip), 16);
-			n[k] = vbicq_u32(n[k], vcleq_u32(v, L));
-			n[k] = vbslq_u32(vcgeq_u32(v, U), full, n[k]);
-			q = s->rising ? n[k] : vsubq_u32(full, n[k]);
-			up[k] = vcgtq_u32(q, half);
-			vst1q_u32(ma + 4 * k, vbslq_u32(up[k], vsubq_u32(full, q), q)); /* fold to [0, 1/2] */
-		}
-		for (k = 0; k < 8; k++) {
-			uint32_t m = ma[k], i = m >> 5, fr = m & 31, a, b;
-
-			if (m < FRINGE__ACOS_FINE_N) {
-				ra[k] = fringe__acos_fine_turn16[m];
-			} else {
-				a = fringe__acos_coarse_turn16[i];
-				b = fringe__acos_coarse_turn16[i + (fr != 0)];
-				ra[k] = a + (((b - a) * fr + 16) >> 5);
-			}
-		}
-		for (k = 0; k < 2; k++) {
-			uint32x4_t r = vld1q_u32(ra + 4 * k);
-
-			r = vbslq_u32(up[k], vsubq_u32(full, r), r);
-			w[k] = vminq_u32(vaddq_u32(base, r), vdupq_n_u32(65535));
-		}
-		vst1q_u16(norm_q15 + j, vcombine_u16(vmovn_u32(n[0]), vmovn_u32(n[1])));
-		vst1q_u16(wrapped_turn16 + j, vcombine_u16(vmovn_u32(w[0]), vmovn_u32(w[1])));
-		vst1_u8(mod + j, mod8);
-	}
 }
 
 /* Output row, 16 pixels a step. Left to C: the phase correction table and
@@ -252,7 +210,7 @@ const struct fringe__kernels fringe__kernels_neon = {
 	"neon",
 	gather_row_neon,
 	filter_row_neon,
-	demod_seg_neon,
+	fringe__demod_seg_c, /* per-lane table reads made a NEON version no faster (measured) */
 	px_row_neon,
 };
 #else
