@@ -437,7 +437,10 @@ Status run(const Args &a)
 		hues += (i ? ", " : "") + fmt(rep.setup.hue_shift_deg[i], 1);
 	info(a, "hue centres moved by " + hues + " deg from the nominal colours");
 	const auto &mx = cal.colour_mix.m;
-	info(a, "colour mixing (camera R, G, B rows): " + fmt(mx[0][0], 3) + " " + fmt(mx[0][1], 3) + " " + fmt(mx[0][2], 3) +
+	if (!cal.colour_mix.measured)
+		info(a, "colour stage off: " + rep.setup.colour_mix_skipped);
+	else
+		info(a, "colour mixing (camera R, G, B rows): " + fmt(mx[0][0], 3) + " " + fmt(mx[0][1], 3) + " " + fmt(mx[0][2], 3) +
 			" / " + fmt(mx[1][0], 3) + " " + fmt(mx[1][1], 3) + " " + fmt(mx[1][2], 3) + " / " + fmt(mx[2][0], 3) +
 			" " + fmt(mx[2][1], 3) + " " + fmt(mx[2][2], 3) + "; colour stage " + stage);
 	const calib::FitReport &f = rep.fit;

@@ -112,7 +112,7 @@ Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t 
 			rep.auto_corr = true;
 			rep.error_before_corr = rep.reference_error.mape_percent;
 			cal.phase_corr = cr.phase_corr;
-			if (!(s = accepted_capture(ref_again, cal, opt, ref_prompt, frame, dec, phase, rep.reference_check)) ||
+			if (!(s = accepted_capture(ref_again, cal, opt, ref_prompt, false, frame, dec, phase, rep.reference_check)) ||
 			    !(s = set_reference(cal, phase, opt.compact_max_percent)))
 				return s.context("reference plane");
 			rep.reference_error = phase_error(phase, pf, cal.reference.model);

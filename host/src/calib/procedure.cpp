@@ -224,8 +224,13 @@ Status measure_decode_setup(const cv::Mat &frame, Calibration &cal, DecodeSetupR
 			rep.hue_shift_deg[c] =
 				static_cast<int16_t>(cal.hue_centre_turn16[c] - nominal[c]) * (360.0 / 65536.0);
 		}
-		if (round == 1) // with the final hue centres: the channel mixing for the colour stage
-			s = fit_colour_mixing(frame, dec, cal.pattern, cal.colour_mix);
+		if (round == 1) { // with the final hue centres: the channel mixing for the colour stage
+			Status m = fit_colour_mixing(frame, dec, cal.pattern, cal.colour_mix);
+			if (!m) {
+				cal.colour_mix = ColourMixing();
+				rep.colour_mix_skipped = m.message();
+			}
+		}
 	}
 	return s.context("reference plane");
 }

@@ -53,12 +53,15 @@ void init_calibration(Calibration &cal, const fringe_pattern &pat, uint32_t cam_
 // the camera-side period (fringe_estimate_period) and the hue centres of the
 // k colours (circular mean of the hue of pixels whose decoded fringe colour
 // is known, two rounds), and the channel mixing (fit_colour_mixing). Updates
-// cal.period_q16, cal.hue_centre_turn16, cal.colour_mix.
+// cal.period_q16, cal.hue_centre_turn16, cal.colour_mix. A plane too small or
+// too sparse for the mixing is not an error: the colour stage stays off and
+// rep.colour_mix_skipped says why.
 struct DecodeSetupReport {
 	double period_px = 0;
 	fringe_period_info period_from{}; // what the period estimate rests on
 	double hue_shift_deg[FRINGE_MAX_K] = {}; // measured centre minus the colour's nominal hue
 	long hue_pixels[FRINGE_MAX_K] = {};
+	std::string colour_mix_skipped; // why the channel mixing was not fitted (then the colour stage is off)
 };
 Status measure_decode_setup(const cv::Mat &frame, Calibration &cal, DecodeSetupReport &rep,
 			    const CaptureLimits &lim = CaptureLimits());
