@@ -317,9 +317,10 @@ START_TEST(ply_binary_ascii_agree_with_independent_reader)
 		ck_assert_int_eq(hb.find("property uchar red\nproperty uchar green\nproperty uchar blue\n") !=
 					 std::string::npos,
 				 !c.empty());
-		// Binary size: header + 12 (xyz) + 3 (rgb) + 1 (quality) bytes per vertex.
+		// Binary size: header + 12 (xyz) + 3 (rgb) + 4 (float quality) bytes per vertex.
 		size_t hdr = slurp(bin).find("end_header\n") + 11;
-		ck_assert_uint_eq(slurp(bin).size(), hdr + nb * (12 + (c.empty() ? 0 : 3) + (o.quality ? 1 : 0)));
+		ck_assert_uint_eq(slurp(bin).size(), hdr + nb * (12 + (c.empty() ? 0 : 3) + (o.quality ? 4 : 0)));
+		ck_assert_int_eq(hb.find("property float quality\n") != std::string::npos, o.quality);
 	}
 	rm_rf(d);
 }

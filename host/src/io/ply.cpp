@@ -85,13 +85,13 @@ Status encode_ply(const cv::Mat &points, const cv::Mat &colour, const cv::Mat &q
 	if (has_colour)
 		out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
 	if (opt.quality)
-		out += "property uchar quality\n";
+		out += "property float quality\n"; // float: what MeshLab reads as per-vertex quality
 	if (grid)
 		out += "element range_grid " + std::to_string(size_t(w) * size_t(h)) +
 		       "\nproperty list uchar int vertex_indices\n";
 	out += "end_header\n";
 
-	const size_t bytes_per = 12 + (has_normals ? 12 : 0) + (has_colour ? 3 : 0) + (opt.quality ? 1 : 0);
+	const size_t bytes_per = 12 + (has_normals ? 12 : 0) + (has_colour ? 3 : 0) + (opt.quality ? 4 : 0);
 	out.reserve(out.size() + n * (opt.ascii ? 48 : bytes_per));
 	const float qnan = std::numeric_limits<float>::quiet_NaN();
 	uint32_t next_index = 0; // vertex index of the next valid pixel (range grid)
@@ -115,7 +115,7 @@ Status encode_ply(const cv::Mat &points, const cv::Mat &colour, const cv::Mat &q
 			}
 			uint8_t qv = q && ok ? q[x] : 0;
 			if (opt.ascii) {
-				char line[96], *e = line + sizeof line, *wp = line;
+				char line[192], *e = line + sizeof line, *wp = line; // 7 floats of <= 16 chars, 3 bytes
 				for (int i = 0; i < 3; i++) {
 					if (i)
 						*wp++ = ' ';
@@ -128,8 +128,10 @@ Status encode_ply(const cv::Mat &points, const cv::Mat &colour, const cv::Mat &q
 				if (c)
 					for (int i = 0; i < 3; i++)
 						wp = put_u8_text(wp, e, rgb[i]);
-				if (q)
-					wp = put_u8_text(wp, e, qv);
+				if (q) {
+					*wp++ = ' ';
+					wp = put_f32_text(wp, e, static_cast<float>(qv));
+				}
 				*wp++ = '\n';
 				out.append(line, static_cast<size_t>(wp - line));
 			} else {
@@ -140,7 +142,7 @@ Status encode_ply(const cv::Mat &points, const cv::Mat &colour, const cv::Mat &q
 				if (c)
 					out.append(reinterpret_cast<const char *>(rgb), 3);
 				if (q)
-					out += static_cast<char>(qv);
+					put_f32(out, static_cast<float>(qv));
 			}
 		}
 	}
