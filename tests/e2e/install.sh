@@ -80,7 +80,8 @@ comp() { bash -c 'source "$1"; shift; COMP_WORDS=("$@"); COMP_CWORD=$(($# - 1));
 	"$dest/usr/local/share/bash-completion/completions/fringe" "$@"; }
 [ "$(comp fringe sca)" = scan ] || { echo "install: completion of 'fringe sca' is '$(comp fringe sca)'"; exit 1; }
 [ "$(comp fringe decode --cal)" = --calib ] || { echo "install: completion of 'fringe decode --cal' is '$(comp fringe decode --cal)'"; exit 1; }
-[ "$(comp fringe help cal)" = calibrate ] || { echo "install: completion of 'fringe help cal' failed"; exit 1; }
+[ "$(comp fringe help cal | tr '\n' ' ')" = "calibrate calibrate-camera " ] ||
+	{ echo "install: completion of 'fringe help cal' is '$(comp fringe help cal)'"; exit 1; }
 make --no-print-directory -s BUILDDIR="$BUILD" SANITIZE="${SANITIZE:-}" uninstall DESTDIR="$dest" PREFIX=/usr/local > /dev/null 2>&1
 left=$(find "$dest" -type f -o -type l)
 [ -z "$left" ] || { echo "uninstall left: $left"; exit 1; }

@@ -254,7 +254,10 @@ Status set_reference(Calibration &cal, const cv::Mat &phase, double compact_max_
 	cv::morphologyEx(cov, cov, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(ks, ks)));
 	R.coverage = cov;
 	if (R.compact) {
-		R.measured_q16.release();
+		// An empty Mat of no type, as the loader makes it (release() keeps the
+		// type, which the checksum covers: a second reference fit, after the
+		// automatic correction table, then wrote a file that failed its check).
+		R.measured_q16 = cv::Mat();
 	} else {
 		R.measured_q16.create(phase.size(), CV_32SC1);
 		for (int v = 0; v < phase.rows; v++)

@@ -127,6 +127,13 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 		on_bands([&](unsigned t, uint32_t l0, uint32_t l1) {
 			dropped[t] = fringe_decode_check_orders(dec_.get(), l0, l1, &o);
 		});
+	// The library keeps a dropped pixel's phase (the check reads the phase of
+	// every band); once all are checked, the host's plane is invalid where
+	// the flags say so, as everywhere else (DecodeResult::phase).
+	if (std::any_of(dropped.begin(), dropped.end(), [](int32_t d) { return d > 0; }))
+		for (size_t i = 0, n = size_t(w) * size_t(h); i < n; i++)
+			if (o.flags[i] & FRINGE_PX_ORDER_2D)
+				o.phase_q16[i] = FRINGE_PHASE_INVALID;
 	out.valid = 0;
 	out.order_2d_dropped = 0;
 	out.stats = fringe_decode_stats{};

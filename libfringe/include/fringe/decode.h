@@ -127,7 +127,8 @@ struct fringe_decode_stats {
  * where the pixel is valid, order is FRINGE_ORDER_UNKNOWN and code is
  * FRINGE_CODE_UNKNOWN. */
 struct fringe_decode_out {
-	uint32_t *phase_q16;       /* absolute phase (colour mode), FRINGE_PHASE_INVALID where invalid */
+	uint32_t *phase_q16;       /* absolute phase (colour mode), FRINGE_PHASE_INVALID where invalid
+				      (a pixel fringe_decode_check_orders() drops keeps its phase) */
 	uint8_t *flags;            /* enum fringe_px_flag */
 	uint8_t *quality;          /* modulation U - L of the bounding extrema, DN */
 	/* Stage planes, for reports and debugging: */
