@@ -323,13 +323,15 @@ static Suite *camera_suite()
 	tcase_add_test(m, test_camera_file_refusals);
 	tcase_add_test(m, test_degenerate_and_few);
 	suite_add_tcase(s, m);
+	// Full-size renders and OpenCV's board search: minutes natively on a
+	// loaded 2-core machine, several times that under the sanitizers.
 	TCase *b = tcase_create("board");
-	tcase_set_timeout(b, 600);
+	tcase_set_timeout(b, 2400);
 	tcase_add_test(b, test_board_render_truth);
 	tcase_add_test(b, test_find_board_refusals);
 	suite_add_tcase(s, b);
 	TCase *c = tcase_create("calibration");
-	tcase_set_timeout(c, 600);
+	tcase_set_timeout(c, 2400);
 	tcase_add_test(c, test_calibrate_against_truth);
 	suite_add_tcase(s, c);
 	return s;
