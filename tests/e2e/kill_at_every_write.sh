@@ -43,8 +43,9 @@ YAML
 for s in plane_0 plane_10 plane_20 cuboid_beam fan_blade; do
 	sed "s#^include: rig.yaml#include: $T/small_rig.yaml#" "$ROOT/platform/sim/scenes/$s.yaml" > $s.yaml
 done
-"$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10,plane_20.yaml=20 --out cal.yaml ||
-	die calibrate
+# (the fan blade stands above the volume that planes at 10 and 20 mm give by default)
+"$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10,plane_20.yaml=20 --volume -20,120 \
+	--out cal.yaml || die calibrate
 "$FRINGE" pattern --quiet --out pat || die pattern
 "$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern pat/pattern.png --seed 1 --out a || die "sim a"
 "$FRINGE" sim --quiet --scene fan_blade.yaml --pattern pat/pattern.png --seed 2 --out b || die "sim b"

@@ -283,11 +283,13 @@ Status apply(const Calibration &cal, ScanResult &res)
 	for (int v = 0; v < h; v++) {
 		float *hp = res.height_mm.ptr<float>(v);
 		cv::Vec3f *pp = res.points.ptr<cv::Vec3f>(v);
+		uint32_t *ph = res.decode.phase.ptr<uint32_t>(v);
 		for (int u = 0; u < w; u++) {
 			int32_t um = hum[size_t(v) * w + u];
 			if (um == FRINGE_HEIGHT_INVALID || (flags && !(flags[size_t(v) * w + u] & FRINGE_PX_VALID))) {
 				hp[u] = nanf;
 				pp[u] = cv::Vec3f(nanf, nanf, nanf);
+				ph[u] = FRINGE_PHASE_INVALID; // the phase plane agrees with the flags (outside the volume too)
 				continue;
 			}
 			double hmm = um / 1000.0;
