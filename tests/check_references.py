@@ -3,7 +3,7 @@
 
 Scans the tracked text files (git ls-files, else every file outside build/)
 and fails, naming file and line, on:
-  - a document beside the repository (../shared, shared/anchors, ...);
+  - a document beside the repository (a path that climbs out of it with ../);
   - a citation of docs/method.md or docs/hardware.md ("method.md §3.7") whose
     document or section heading does not exist, or the old "method.md
     section N" form;
@@ -128,7 +128,7 @@ def check(root):
 
 def self_test():
     bad = {
-        "a.md": "See ../shared/method.md.\n",
+        "a.md": "See ../" "shared/method.md.\n",  # split: the repository never names it whole
         "b.c": "/* method.md section 3 */\n",
         "c.c": "/* docs/method.md §42 */\n",
         "d.md": "[x](docs/nothere.md)\n",
