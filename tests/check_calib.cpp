@@ -520,6 +520,31 @@ START_TEST(test_file_roundtrip_and_damage)
 	// The atomic write leaves nothing half-written beside the file.
 	ck_assert(save(cal, path).is_ok());
 	ck_assert(slurp(path) == text || slurp(path).size() > 1000);
+	// A fitted projector: kept through the file, checksummed, checked.
+	{
+		Calibration wp = cal;
+		ProjectorModel &p = wp.projector;
+		p.fitted = true;
+		p.f_px = 2801.5, p.c_px = 510.25, p.rms_px = 0.04, p.views = 9, p.corners = 486;
+		p.R = Eigen::Vector3d(1, -1, -1).asDiagonal();
+		p.C = Eigen::Vector3d(1.5, -2, 601);
+		std::string t;
+		ck_assert(to_text(wp, t).is_ok());
+		Calibration back2;
+		Status ls = load_from_string(t, back2);
+		ck_assert_msg(ls.is_ok(), "%s", ls.message().c_str());
+		ck_assert(back2.projector.fitted && back2.projector.f_px == p.f_px && back2.projector.c_px == p.c_px &&
+			  (back2.projector.R - p.R).norm() == 0 && (back2.projector.C - p.C).norm() == 0 &&
+			  back2.projector.corners == 486);
+		ck_assert(content_hash(back2) == content_hash(wp) && content_hash(wp) != content_hash(cal));
+		wp.projector.f_px = 0;
+		ck_assert(to_text(wp, t).is_ok());
+		expect_fail(t, "projector focal length");
+		wp.projector.f_px = 2800;
+		wp.projector.R(0, 1) = 0.5;
+		ck_assert(to_text(wp, t).is_ok());
+		expect_fail(t, "projector's R is not a rotation");
+	}
 }
 END_TEST
 

@@ -9,11 +9,13 @@
 #include <unistd.h>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "calib/camera_calib.hpp"
+#include "calib/projector_calib.hpp"
 #include "platform/sim/render.hpp"
 
 // Last: check.h defines macros (fail) that clash with the standard library.
@@ -314,6 +316,142 @@ START_TEST(test_camera_file_refusals)
 }
 END_TEST
 
+
+// Board corners at a pose (plane frame = the sim world here): the 9 x 6
+// grid of 8 mm about centre c, turned by R = Rz Ry Rx of (rx, ry, rz) deg.
+static std::vector<Eigen::Vector3d> board_at(const Eigen::Vector3d &c, double rx, double ry, double rz)
+{
+	const double d = M_PI / 180;
+	Eigen::Matrix3d R = (Eigen::AngleAxisd(rz * d, Eigen::Vector3d::UnitZ()) *
+			     Eigen::AngleAxisd(ry * d, Eigen::Vector3d::UnitY()) *
+			     Eigen::AngleAxisd(rx * d, Eigen::Vector3d::UnitX()))
+				    .toRotationMatrix();
+	std::vector<Eigen::Vector3d> X;
+	for (int j = 0; j < 6; j++)
+		for (int i = 0; i < 9; i++)
+			X.push_back(c + R * Eigen::Vector3d((i - 4) * 8.0, (j - 2.5) * 8.0, 0));
+	return X;
+}
+
+// The projector's columns of board views from the rig's true projector
+// with 0.05 px of noise; the fit recovers f, c, the rotation and the line
+// of centres. Too few views and parallel boards are refused.
+START_TEST(test_projector_fit)
+{
+	sim::Scene sc = scene("board_room.yaml");
+	const sim::Projector &P = sc.projector;
+	cv::RNG rng(5);
+	struct Pose {
+		double x, y, z, rx, ry, rz;
+	} poses[] = {{-12, 84, 50, 30, 0, 10}, {56, 83, 50, 0, 30, -15}, {-10, 36, 50, 0, -30, 20},
+		     {57, 37, 50, -30, 0, -10}, {27, 59, 60, 35, 20, 0},  {24, 60, 50, -25, -25, 5},
+		     {12, 64, 3, 0, 0, 4}};
+	auto make = [&](const Pose &p) {
+		calib::ProjectorView v;
+		v.name = "pose";
+		for (const auto &X : board_at(Eigen::Vector3d(p.x, p.y, p.z), p.rx, p.ry, p.rz)) {
+			double u, w;
+			ck_assert(P.project(X, u, w));
+			v.X.push_back(X);
+			v.code_px.push_back(u + rng.gaussian(0.05));
+		}
+		return v;
+	};
+	std::vector<calib::ProjectorView> views;
+	for (const auto &p : poses)
+		views.push_back(make(p));
+	calib::ProjectorCalibOptions opt;
+	calib::ProjectorModel m;
+	Status s = calib::fit_projector(views, 0, sc.camera, opt, m);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	Eigen::AngleAxisd e(m.R * P.R.transpose());
+	const Eigen::Vector3d dir = m.R.row(1).transpose(), d = P.C - m.C;
+	const double centre = (d - d.dot(dir) * dir).norm(), rot = std::abs(e.angle()) * 180 / M_PI;
+	std::printf("projector fit: f %.3f (true %.1f), c %.3f (true %.2f), centre %.4f mm off its line, rotation "
+		    "%.5f deg, tilt %.5f deg, RMS %.4f px\n",
+		    m.f_px, P.fx, m.c_px, P.cx, centre, rot, m.tilt_deg(), m.rms_px);
+	ck_assert_msg(std::abs(m.f_px / P.fx - 1) < 5e-4, "f %.3f", m.f_px);
+	ck_assert_msg(std::abs(m.c_px - P.cx) < 0.5, "c %.3f", m.c_px);
+	ck_assert_msg(centre < 0.5 && rot < 0.05 && m.tilt_deg() < 0.05, "centre %.3f mm, rotation %.4f deg", centre, rot);
+	ck_assert_msg(m.rms_px < 0.07, "RMS %.3f px", m.rms_px);
+	// Too few views; boards all parallel (one tilt, shifted).
+	std::vector<calib::ProjectorView> few(views.begin(), views.begin() + 3);
+	s = calib::fit_projector(few, 0, sc.camera, opt, m);
+	ck_assert_msg(!s && s.code() == Error::Calibration && s.message().find("at least 4") != std::string::npos, "%s",
+		      s.message().c_str());
+	std::vector<calib::ProjectorView> flat;
+	for (int k = 0; k < 6; k++)
+		flat.push_back(make({-20.0 + 10 * k, 40.0 + 8 * k, 30.0 + 5 * k, 20, 0, 0}));
+	s = calib::fit_projector(flat, 0, sc.camera, opt, m);
+	ck_assert_msg(!s && s.message().find("degenerate") != std::string::npos, "%s", s.message().c_str());
+}
+END_TEST
+
+// The geometric model built from the true projector and camera gives the
+// true height of planes at 10 .. 40 mm (phases computed exactly), and a
+// phase map without a decoded board is refused naming the view.
+START_TEST(test_geometric_from_projector)
+{
+	sim::Scene sc = scene("board_room.yaml");
+	CameraModel cam = sc.camera; // a quarter of the resolution: the test is of geometry
+	cam.width /= 4, cam.height /= 4, cam.fx /= 4, cam.fy /= 4, cam.cx = (cam.cx + 0.5) / 4 - 0.5,
+	cam.cy = (cam.cy + 0.5) / 4 - 0.5;
+	calib::ProjectorModel p;
+	p.fitted = true;
+	p.f_px = sc.projector.fx;
+	p.c_px = sc.projector.cx;
+	p.R = sc.projector.R;
+	p.C = sc.projector.C;
+	const double period = 16;
+	auto phase_at = [&](double h) {
+		cv::Mat ph(int(cam.height), int(cam.width), CV_64FC1, cv::Scalar(NAN));
+		for (int v = 0; v < ph.rows; v++)
+			for (int u = 0; u < ph.cols; u++) {
+				Eigen::Vector3d X;
+				double c, r;
+				if (cam.point_at_height(u, v, h, X) && sc.projector.project(X, c, r) && c >= 0 && c < 1024 &&
+				    r >= 0 && r < 768)
+					ph.at<double>(v, u) = (c + 0.5) / period;
+			}
+		return ph;
+	};
+	cv::Mat ref = phase_at(0), a, b;
+	calib::GeometricModel g;
+	Status s = calib::geometric_from_projector(p, cam, period, ref, g);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	calib::geometric_ab(g, cam, ref, a, b);
+	for (double h : {10.0, 40.0}) {
+		cv::Mat ph = phase_at(h);
+		double s2 = 0;
+		long n = 0;
+		for (int v = 0; v < ph.rows; v++)
+			for (int u = 0; u < ph.cols; u++) {
+				double d = ph.at<double>(v, u) - ref.at<double>(v, u);
+				if (std::isfinite(d) && std::isfinite(a.at<double>(v, u))) {
+					double e = calib::height_from_ab(a.at<double>(v, u), b.at<double>(v, u), d) - h;
+					s2 += e * e;
+					n++;
+				}
+			}
+		std::printf("geometric model from the true projector: plane %.0f mm, RMS %.5f mm over %ld px\n", h,
+			    std::sqrt(s2 / n), n);
+		ck_assert_msg(n > 10000 && std::sqrt(s2 / n) < 0.005, "plane %.0f: RMS %.4f mm", h, std::sqrt(s2 / n));
+	}
+	ck_assert_msg(g.ref_fit_rms_fringes < 1e-3, "reference vs the projector %.5f fringes", g.ref_fit_rms_fringes);
+	// A view whose board has no decoded phase.
+	calib::BoardView bv;
+	bv.name = "dark_view.png";
+	for (int j = 0; j < 6; j++)
+		for (int i = 0; i < 9; i++)
+			bv.corners.emplace_back(100.f + 8 * i, 80.f + 8 * j);
+	calib::ProjectorView pv;
+	cv::Mat none(int(cam.height), int(cam.width), CV_64FC1, cv::Scalar(NAN));
+	s = calib::projector_view(none, cam, bv, calib::BoardSpec(), period, calib::ProjectorCalibOptions(), pv);
+	ck_assert_msg(!s && s.code() == Error::Calibration && s.message().find("dark_view.png") != std::string::npos,
+		      "%s", s.message().c_str());
+}
+END_TEST
+
 static Suite *camera_suite()
 {
 	Suite *s = suite_create("camera");
@@ -322,6 +460,8 @@ static Suite *camera_suite()
 	tcase_add_test(m, test_model_check);
 	tcase_add_test(m, test_camera_file_refusals);
 	tcase_add_test(m, test_degenerate_and_few);
+	tcase_add_test(m, test_projector_fit);
+	tcase_add_test(m, test_geometric_from_projector);
 	suite_add_tcase(s, m);
 	// Full-size renders and OpenCV's board search: minutes natively on a
 	// loaded 2-core machine, several times that under the sanitizers.

@@ -270,6 +270,14 @@ if [ -e "$(D k10)/cloud.ply" ] || [ ! -e "$(D k10)/height.tiff" ]; then
 "$FRINGE" decode --quiet --json --calib cal_nocam.yaml --out "$(D k11)" good/frame.png > nocam.json 2>/dev/null
 grep -q '"warnings":\["no camera model: heights only (run fringe calibrate-camera)"\]' nocam.json || {
 	fail=$((fail + 1)); echo "  FAIL  no-camera-json: no warnings list in $(cat nocam.json)"; }
+# The projector's board views: none without a camera, a view without the board, a malformed pair.
+row projector-no-camera       6 "needs the camera model" "$(D k12)" -- "$FRINGE" calibrate --reference f0/frame.png \
+	--targets f10/frame.png=10 --pattern pat/pattern.yaml --projector-views good/frame.png+good/frame.png \
+	--out "$(D k12)/cal.yaml"
+row projector-view-no-board   6 "plane_20.yaml: no 9 x 6 chessboard" "$(D k13)" -- "$FRINGE" calibrate \
+	--reference plane_0.yaml --targets plane_10.yaml=10 --projector-views plane_20.yaml --out "$(D k13)/cal.yaml"
+row projector-view-pair       2 "LIT+PATTERN"      "$(D k14)" -- "$FRINGE" calibrate --reference plane_0.yaml \
+	--targets plane_10.yaml=10 --projector-views good/frame.png+notes.txt --out "$(D k14)/cal.yaml"
 
 echo "bad_input: absurd parameters"
 row pattern-period-zero       2 "period"           "$(D p1)" -- "$FRINGE" pattern --period 0 --out "$(D p1)"

@@ -10,6 +10,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "calib/camera_calib.hpp"
 #include "calib/procedure.hpp"
 #include "cli.hpp"
 #include "io/atomic_file.hpp"
@@ -61,6 +62,22 @@ inline void sim_scale_camera(sim::Scene &sc, double f)
 	c.cx = (c.cx + 0.5) * f - 0.5;
 	c.cy = (c.cy + 0.5) * f - 0.5;
 	sc.radiometry.blur_sigma_px *= f;
+}
+
+// --board-size CxR (inner corners) and --square MM of a printed chessboard.
+inline Status parse_board_spec(const Args &a, calib::BoardSpec &b)
+{
+	Status s = a.num("square", 8, 0.1, 1000, b.square_mm);
+	if (!s || !a.has("board-size"))
+		return s;
+	int c = 0, r = 0;
+	char tail;
+	if (std::sscanf(a.str("board-size").c_str(), "%dx%d%c", &c, &r, &tail) != 2 || c < 3 || r < 3 || c > 100 ||
+	    r > 100 || c == r)
+		return {Error::Usage, "--board-size is CxR inner corners, 3..100 each and C != R (e.g. 9x6)"};
+	b.cols = c;
+	b.rows = r;
+	return Status::ok();
 }
 
 // Each capture is a new render with the next noise seed.

@@ -3,11 +3,13 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 
 #include "calib/calibrate.hpp"
@@ -52,6 +54,14 @@ options:
                             plane pose): x, y of the points; without one the calibration gives
                             heights only
   --camera-scene SCENE      sim only: take the true camera model from this scene file
+  --projector-views LIST    calibrate the projector from views of the chessboard held under it
+                            (needs the camera: --camera, or --camera-scene): VIEW[,VIEW...], each a
+                            sim scene (platform/sim/scenes/projector/), LIT+PATTERN (two images: the
+                            board lit white by the projector, then under the pattern) or, on a real
+                            head, a label; the geometric model is then built from the fitted
+                            projector, and compared with the per-pixel model on the target planes
+  --board-size CxR          the chessboard of --projector-views: inner corners (default 9x6)
+  --square MM               and the side of one square (default 8)
   --verify SCENE            sim: measure this scene afterwards and report the height error
   --wait SECONDS            interactive: before each capture wait for Enter (at most SECONDS;
                             default 600 on a real head)
@@ -253,6 +263,43 @@ Status verify(const calib::Calibration &cal, const std::string &file, double sca
 	return Status::ok();
 }
 
+// The fitted projector against the simulator's: the true projector is
+// carried into the calibration's plane frame through the cameras (true
+// camera in the sim world, calibrated camera in the plane frame), so the
+// comparison is of the projector relative to the camera. The centre's
+// error is its distance from the fitted line of centres (its position along
+// that line is not observable from coding positions).
+struct ProjectorTruth {
+	bool known = false;
+	double f_px = 0, c_px = 0, f_error_percent = 0, c_error_px = 0;
+	double centre_error_mm = 0, rotation_error_deg = 0, true_tilt_deg = 0;
+};
+
+ProjectorTruth projector_truth(const sim::Scene &sc, const calib::Calibration &cal)
+{
+	ProjectorTruth t;
+	const calib::ProjectorModel &p = cal.projector;
+	const CameraModel &ct = sc.camera, &cf = cal.camera;
+	if (!p.fitted || !cf.valid())
+		return t;
+	// X_world = M (X_plane - C_f) + C_t with M = R_t^T R_f.
+	const Eigen::Matrix3d M = ct.R.transpose() * cf.R;
+	const Eigen::Matrix3d Rp = sc.projector.R * M;
+	const Eigen::Vector3d Cp = M.transpose() * (sc.projector.C - ct.C) + cf.C;
+	const int ax = p.coding_axis, other = ax ? 0 : 1;
+	t.f_px = ax ? sc.projector.fy : sc.projector.fx;
+	t.c_px = ax ? sc.projector.cy : sc.projector.cx;
+	t.f_error_percent = 100 * (p.f_px / t.f_px - 1);
+	t.c_error_px = p.c_px - t.c_px;
+	const Eigen::Vector3d dir = p.R.row(other).transpose(), d = Cp - p.C;
+	t.centre_error_mm = (d - d.dot(dir) * dir).norm();
+	Eigen::AngleAxisd e(p.R * Rp.transpose());
+	t.rotation_error_deg = std::abs(e.angle()) * 180 / M_PI;
+	t.true_tilt_deg = std::acos(std::clamp(-Rp(2, 2), -1.0, 1.0)) * 180 / M_PI;
+	t.known = true;
+	return t;
+}
+
 Status wait_enter(const Args &a, double seconds, const std::string &prompt)
 {
 	info(a, prompt);
@@ -273,7 +320,7 @@ Status run(const Args &a)
 {
 	Status s = a.only({"reference", "targets", "objects", "model", "compensate", "profile", "pattern", "camera-scene",
 			   "camera", "verify", "wait", "seed", "camera-scale", "out", "board", "config", "volume", "strict",
-			   "colour-stage"});
+			   "colour-stage", "projector-views", "board-size", "square"});
 	if (!s)
 		return s;
 	long iters, seed;
@@ -392,6 +439,42 @@ Status run(const Args &a)
 		return {Error::Calibration, "the camera model is for " + std::to_string(camera.width) + "x" +
 						    std::to_string(camera.height) + " frames, these are " +
 						    std::to_string(cw) + "x" + std::to_string(chh)};
+	// The projector's board views.
+	if (a.has("projector-views")) {
+		if (!(s = parse_board_spec(a, opt.board.board)))
+			return s;
+		std::stringstream ss(a.str("projector-views"));
+		std::string item;
+		while (std::getline(ss, item, ',')) {
+			if (item.empty())
+				continue;
+			calib::ProjectorStep st;
+			st.name = item;
+			size_t plus = item.find('+');
+			if (board.real) {
+				st.capture = board.real_capture;
+			} else if (plus != std::string::npos) {
+				const std::string lit = item.substr(0, plus), fr = item.substr(plus + 1);
+				if (!is_image(lit) || !is_image(fr))
+					return {Error::Usage, "--projector-views: '" + item + "' is not LIT+PATTERN (two image files)"};
+				st.capture = [lit, fr](const RgbImage &p, cv::Mat &frame) -> Status {
+					bool white = !p.rgb.empty() &&
+						     std::all_of(p.rgb.begin(), p.rgb.end(), [](uint8_t x) { return x == 255; });
+					return read_frame(white ? lit : fr, frame);
+				};
+			} else {
+				auto sc = std::make_shared<sim::Scene>();
+				if (!(s = sim::load_scene(item, *sc)))
+					return s;
+				sim_scale_camera(*sc, scale);
+				st.capture = sim_capture(sc, board.seed);
+				board.seed += 1000;
+			}
+			opt.projector_views.push_back(st);
+		}
+		if (opt.projector_views.empty())
+			return {Error::Usage, "--projector-views needs at least one view"};
+	}
 	auto pat = std::make_unique<fringe_pattern>();
 	if (!(s = load_or_default_pattern(a, pw, ph, *pat)))
 		return s;
@@ -465,6 +548,26 @@ Status run(const Args &a)
 	} else {
 		info(a, "per-pixel: not fitted (" + f.per_pixel_error + ")");
 	}
+	const calib::ProjectorModel &pm = cal.projector;
+	ProjectorTruth pt;
+	if (pm.fitted) {
+		const char *ax = pm.coding_axis ? "row" : "column";
+		info(a, "projector: " + std::to_string(pm.views) + " board views, " + std::to_string(pm.corners) +
+				" corners, " + ax + " residual " + fmt(pm.rms_px, 3) + " px RMS; f " + fmt(pm.f_px, 2) +
+				" px, c " + fmt(pm.c_px, 2) + " px; centre (" + fmt(pm.C.x(), 2) + ", " + fmt(pm.C.y(), 2) +
+				", " + fmt(pm.C.z(), 2) + ") mm; axis tilted " + fmt(pm.tilt_deg(), 3) +
+				" deg from the plane normal");
+		if (board.first)
+			pt = projector_truth(*board.first, cal);
+		if (pt.known)
+			info(a, "projector vs the simulator: f " + fmt(pt.f_error_percent, 4) + " %, c " + fmt(pt.c_error_px, 3) +
+					" px, centre " + fmt(pt.centre_error_mm, 3) + " mm off its line, rotation " +
+					fmt(pt.rotation_error_deg, 4) + " deg, tilt " + fmt(pm.tilt_deg(), 4) + " deg (true " +
+					fmt(pt.true_tilt_deg, 4) + ")");
+	}
+	if (f.geometric_ok && f.per_pixel_ok)
+		info(a, "geometric" + std::string(f.geometric_from_projector ? " (from the projector)" : "") +
+				" vs per-pixel on the target planes: " + fmt(f.geometric_vs_per_pixel_mm, 4) + " mm RMS");
 	info(a, "measurement volume " + fmt(cal.volume_mm[0], 1) + " .. " + fmt(cal.volume_mm[1], 1) +
 			" mm above the reference plane" + (a.has("volume") ? " (--volume)" : " (from the targets)") +
 			": heights outside are not valid");
@@ -518,6 +621,25 @@ Status run(const Args &a)
 			for (double x : f.geometric.target_rms_mm)
 				j.num(nullptr, x);
 			j.end_array().end_object();
+		}
+		if (f.geometric_ok && f.per_pixel_ok)
+			j.num("geometric_vs_per_pixel_mm", f.geometric_vs_per_pixel_mm);
+		if (pm.fitted) {
+			j.begin_object("projector").integer("views", pm.views).integer("corners", pm.corners);
+			j.num("rms_px", pm.rms_px).num("f_px", pm.f_px).num("c_px", pm.c_px);
+			j.begin_array("centre_mm").num(nullptr, pm.C.x()).num(nullptr, pm.C.y()).num(nullptr, pm.C.z()).end_array();
+			j.num("tilt_deg", pm.tilt_deg());
+			if (pt.known)
+				j.begin_object("sim_truth")
+					.num("f_px", pt.f_px)
+					.num("c_px", pt.c_px)
+					.num("f_error_percent", pt.f_error_percent)
+					.num("c_error_px", pt.c_error_px)
+					.num("centre_error_mm", pt.centre_error_mm)
+					.num("rotation_error_deg", pt.rotation_error_deg)
+					.num("tilt_deg", pt.true_tilt_deg)
+					.end_object();
+			j.end_object();
 		}
 		if (f.per_pixel_ok) {
 			j.begin_object("per_pixel").num("rms_mm", f.per_pixel.rms_mm).begin_array("plane_rms_mm");

@@ -130,20 +130,10 @@ Status run(const Args &a)
 			return {Error::Usage, std::string("--") + k + " is required (see fringe calibrate-camera --help)"};
 	calib::CameraCalibOptions opt;
 	long minv, seed;
-	if (!(s = a.num("square", 8, 0.1, 1000, opt.board.square_mm)) ||
-	    !(s = a.num("thickness", 3, 0, 100, opt.board.thickness_mm)) ||
+	if (!(s = parse_board_spec(a, opt.board)) || !(s = a.num("thickness", 3, 0, 100, opt.board.thickness_mm)) ||
 	    !(s = a.integer("min-views", 5, 3, 1000, minv)) || !(s = a.integer("seed", 1, 0, 1L << 40, seed)))
 		return s;
 	opt.min_views = static_cast<int>(minv);
-	if (a.has("board-size")) {
-		int c = 0, r = 0;
-		char tail;
-		if (std::sscanf(a.str("board-size").c_str(), "%dx%d%c", &c, &r, &tail) != 2 || c < 3 || r < 3 || c > 100 ||
-		    r > 100 || c == r)
-			return {Error::Usage, "--board-size is CxR inner corners, 3..100 each and C != R (e.g. 9x6)"};
-		opt.board.cols = c;
-		opt.board.rows = r;
-	}
 	const std::vector<std::string> files = split(a.str("views"));
 	if (files.empty())
 		return {Error::Usage, "--views needs at least one file"};

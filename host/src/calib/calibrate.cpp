@@ -132,6 +132,48 @@ Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t 
 			return {Error::Calibration, rep.advice};
 		log("advice: " + rep.advice);
 	}
+	// 3c. The projector, from board views (white: corners; pattern: phase).
+	if (!opt.projector_views.empty()) {
+		if (!cal.camera.valid())
+			return {Error::Calibration, "projector calibration: needs the camera model (fringe calibrate-camera, "
+						    "then --camera FILE)"};
+		RgbImage white;
+		white.width = cal.pattern.width;
+		white.height = cal.pattern.height;
+		white.rgb.assign(size_t(white.width) * white.height * 3, 255);
+		if (!(s = render_pattern(cal.pattern, cal.profile, img))) // the final profile
+			return s;
+		const double period = cal.pattern.period_q16 / 65536.0;
+		const size_t nv = opt.projector_views.size();
+		for (size_t i = 0; i < nv; i++) {
+			const ProjectorStep &v = opt.projector_views[i];
+			if (opt.prompt && !(s = opt.prompt("hold the board under the projector, tilted 20-40 deg in a new "
+							   "direction and place (view " + std::to_string(i + 1) + " of " +
+							   std::to_string(nv) + "): " + v.name)))
+				return s;
+			BoardView bv;
+			cv::Mat lit;
+			if (!(s = v.capture(white, lit)))
+				return s.context(v.name);
+			if (!(s = find_board(lit, v.name, opt.board, bv)))
+				return s;
+			if (!(s = v.capture(img, frame)))
+				return s.context(v.name);
+			if (frame.cols != int(cal.width) || frame.rows != int(cal.height))
+				return {Error::Calibration, v.name + ": capture is " + std::to_string(frame.cols) + "x" +
+								    std::to_string(frame.rows)};
+			if (!(s = decode_frame(cal, frame, dec, phase)))
+				return s.context(v.name);
+			ProjectorView pv;
+			if (!(s = projector_view(phase, cal.camera, bv, opt.board.board, period, opt.projector, pv)))
+				return s;
+			log("  " + v.name + ": " + std::to_string(pv.X.size()) + " corners with phase");
+			rep.projector_views.push_back(pv);
+		}
+		const int axis = cal.pattern.orientation == FRINGE_HORIZONTAL ? 1 : 0;
+		if (!(s = fit_projector(rep.projector_views, axis, cal.camera, opt.projector, cal.projector)))
+			return s;
+	}
 	// 4. The targets.
 	std::vector<HeightTarget> ht;
 	cv::Mat ref = cal.reference_fringes();

@@ -1,5 +1,6 @@
 // The guided calibration (docs/method.md §5): reference plane, optional
-// compensation, targets of known height, model fit, one calibration.
+// compensation, optional board views for the projector, targets of known
+// height, model fit, one calibration.
 #pragma once
 
 #include <functional>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "calib/calibration.hpp"
+#include "calib/camera_calib.hpp"
 #include "calib/compensate.hpp"
 #include "calib/procedure.hpp"
 
@@ -15,6 +17,14 @@ namespace fringe::calib {
 struct CalibrateStep {
 	Target target;   // what to place (for the reference: name only, height 0)
 	Capture capture; // how to photograph it
+};
+
+// A view of the chessboard held under the projector, for the projector's
+// calibration (projector_calib.hpp): photographed lit white (the corners)
+// and under the pattern (their phase).
+struct ProjectorStep {
+	std::string name;
+	Capture capture;
 };
 
 struct CalibrateOptions {
@@ -33,6 +43,12 @@ struct CalibrateOptions {
 	// kAutoCorrPercent and no table was given.
 	bool recorded = false;
 	bool strict = false;               // a phase error above kAdvicePercent after all is an error
+	// Board views for the projector's calibration (empty: none); with them
+	// the geometric model is built from the fitted projector. Needs the
+	// camera model.
+	std::vector<ProjectorStep> projector_views;
+	CameraCalibOptions board;          // the board and the corner checks
+	ProjectorCalibOptions projector;
 	// Asks the user to place a target; returns an error to abort.
 	std::function<Status(const std::string &prompt)> prompt;
 	std::function<void(const std::string &)> log;
@@ -56,6 +72,7 @@ struct CalibrateReport {
 	CaptureCheck reference_check;
 	std::vector<CaptureCheck> target_checks;
 	FitReport fit;
+	std::vector<ProjectorView> projector_views; // the corners used per view
 };
 
 Status calibrate(const fringe_pattern &pat, const CameraModel &camera, uint32_t cam_width, uint32_t cam_height,

@@ -1,5 +1,7 @@
 #include "calib/calibration.hpp"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -30,6 +32,52 @@ constexpr const char *kEndKey = "end";
 constexpr const char *kEndValue = "fringe-calibration-end";
 
 Status bad(const std::string &m) { return {Error::Calibration, "calibration: " + m}; }
+
+// The projector model as the file's scalar list (key projector, names in
+// projector_names).
+constexpr const char *kProjectorNames = "coding_axis f_px c_px R00 R01 R02 R10 R11 R12 R20 R21 R22 C_x C_y C_z "
+					"rms_px views corners";
+std::vector<double> projector_values(const ProjectorModel &p)
+{
+	std::vector<double> v{double(p.coding_axis), p.f_px, p.c_px};
+	for (int i = 0; i < 9; i++)
+		v.push_back(p.R(i / 3, i % 3));
+	for (int i = 0; i < 3; i++)
+		v.push_back(p.C(i));
+	v.push_back(p.rms_px);
+	v.push_back(double(p.views));
+	v.push_back(double(p.corners));
+	return v;
+}
+Status projector_from_values(const std::vector<double> &v, ProjectorModel &p)
+{
+	if (v.size() != 18)
+		return bad("wrong size: the projector model has " + std::to_string(v.size()) + " values, expected 18");
+	for (double x : v)
+		if (!std::isfinite(x))
+			return bad("non-finite value (NaN or inf) in the projector model");
+	p = ProjectorModel();
+	if (v[0] != 0 && v[0] != 1)
+		return bad("out of range: projector coding axis " + std::to_string(v[0]));
+	p.coding_axis = int(v[0]);
+	p.f_px = v[1];
+	p.c_px = v[2];
+	for (int i = 0; i < 9; i++)
+		p.R(i / 3, i % 3) = v[3 + i];
+	for (int i = 0; i < 3; i++)
+		p.C(i) = v[12 + i];
+	p.rms_px = v[15];
+	p.views = int(v[16]);
+	p.corners = long(v[17]);
+	if (!(p.f_px > 0))
+		return bad("out of range: projector focal length " + std::to_string(p.f_px) + " px");
+	if ((p.R * p.R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || !(p.R.determinant() > 0))
+		return bad("the projector's R is not a rotation");
+	if (!(p.C.z() > 0))
+		return bad("the projector is not above the plane (C_z " + std::to_string(p.C.z()) + " mm)");
+	p.fitted = true;
+	return Status::ok();
+}
 
 // FNV-1a, 64 bit.
 class Hasher {
@@ -364,6 +412,9 @@ uint64_t content_hash(const Calibration &c)
 		H.pod(m.R(i / 3, i % 3));
 	for (int i = 0; i < 3; i++)
 		H.pod(m.C(i));
+	if (c.projector.fitted) // absent from older files, so hashed only when present
+		for (double v : projector_values(c.projector))
+			H.pod(v);
 	H.vec(c.target_heights_mm);
 	H.vec(c.target_rms_mm);
 	H.pod(c.phase_error_percent);
@@ -462,6 +513,10 @@ Status to_text(const Calibration &c, std::string &text)
 			C.at<double>(i) = m.C(i);
 		fs << "R" << R << "C" << C;
 		fs << "}";
+		if (c.projector.fitted) {
+			write_doubles(fs, "projector", projector_values(c.projector));
+			fs << "projector_names" << kProjectorNames;
+		}
 		fs << "report" << "{";
 		write_doubles(fs, "target_heights_mm", c.target_heights_mm);
 		write_doubles(fs, "target_rms_mm", c.target_rms_mm);
@@ -743,6 +798,13 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 			M.R(i / 3, i % 3) = R.at<double>(i / 3, i % 3);
 		for (int i = 0; i < 3; i++)
 			M.C(i) = C.at<double>(i);
+		if (!fs["projector"].empty()) {
+			std::vector<double> pv;
+			read_doubles(fs["projector"], pv);
+			Status ps = projector_from_values(pv, c.projector);
+			if (!ps)
+				return ps;
+		}
 		cv::FileNode rep = fs["report"];
 		read_doubles(rep["target_heights_mm"], c.target_heights_mm);
 		read_doubles(rep["target_rms_mm"], c.target_rms_mm);

@@ -7,7 +7,8 @@
 // camera-side period, decode options, the phase-correction table, the
 // colour mixing (optional: files without it load with it unmeasured), the
 // reference phase (its projective model or the per-pixel map), the model
-// (type, parameters, per-pixel a and b), the camera model, the fit report,
+// (type, parameters, per-pixel a and b), the camera model, the projector
+// model (optional, like the colour mixing), the fit report,
 // then `checksum` (FNV-1a 64 over the content, see content_hash()) and the end
 // marker. Loading checks, in order: the file is complete (end marker),
 // format, version, camera size, array sizes, finiteness, ranges, checksum;
@@ -22,6 +23,7 @@
 
 #include "calib/colour_calib.hpp"
 #include "calib/fit.hpp"
+#include "calib/projector_calib.hpp"
 #include "core/camera_model.hpp"
 #include "core/decoder.hpp"
 #include "core/scan_result.hpp"
@@ -65,6 +67,7 @@ struct Calibration {
 	GeometricModel geometric;       // parameters when model == Geometric
 	cv::Mat a, b;                   // CV_32FC1 per-pixel 1/h = a + b/d (1/mm, fringes/mm); 0 where unknown
 	CameraModel camera;             // camera-to-plane mapping, for x and y (invalid: no points)
+	ProjectorModel projector;       // fitted from board views (optional key projector; unfitted if absent)
 	std::string created;            // UTC, ISO 8601
 	std::string note;               // free text: how it was made
 	// Fit report (kept in the file for reference).

@@ -295,13 +295,74 @@ cv::Mat object_mask(const cv::Mat &phase, const cv::Mat &ref)
 	return m;
 }
 
+namespace {
+
+// The geometric model's height residual per target (fit_geometric fills
+// them for its own fit; a model built from the projector gets them here).
+Status target_residuals(const cv::Mat &ref, const CameraModel &cam, const std::vector<HeightTarget> &targets,
+			GeometricModel &g)
+{
+	cv::Mat a, b;
+	geometric_ab(g, cam, ref, a, b);
+	g.target_rms_mm.clear();
+	for (const HeightTarget &t : targets) {
+		double s2 = 0;
+		long n = 0;
+		for (int v = 0; v < ref.rows; v += 2)
+			for (int u = 0; u < ref.cols; u += 2) {
+				double d = t.phase.at<double>(v, u) - ref.at<double>(v, u);
+				if (!std::isfinite(d) || !std::isfinite(a.at<double>(v, u)) || (!t.mask.empty() && !t.mask.at<uint8_t>(v, u)))
+					continue;
+				double e = height_from_ab(a.at<double>(v, u), b.at<double>(v, u), d) - t.height_mm;
+				if (std::abs(e) > 1.0) // fringe-order errors, as the fits leave them out
+					continue;
+				s2 += e * e;
+				n++;
+			}
+		if (n < 50)
+			return {Error::Calibration, "target " + t.name + ": too few pixels for the projector's geometric model"};
+		g.target_rms_mm.push_back(std::sqrt(s2 / double(n)));
+	}
+	return Status::ok();
+}
+
+// RMS of the height difference of two models (a, b maps) over the planes' pixels.
+double height_difference(const cv::Mat &ref, const std::vector<HeightTarget> &planes, const cv::Mat &a1,
+			 const cv::Mat &b1, const cv::Mat &a2, const cv::Mat &b2)
+{
+	double s2 = 0;
+	long n = 0;
+	for (const HeightTarget &t : planes)
+		for (int v = 0; v < ref.rows; v += 2)
+			for (int u = 0; u < ref.cols; u += 2) {
+				double d = t.phase.at<double>(v, u) - ref.at<double>(v, u);
+				double x1 = a1.at<double>(v, u), y1 = b1.at<double>(v, u), x2 = a2.at<double>(v, u),
+				       y2 = b2.at<double>(v, u);
+				if (!std::isfinite(d) || !std::isfinite(x1 + y1 + x2 + y2))
+					continue;
+				double e = height_from_ab(x1, y1, d) - height_from_ab(x2, y2, d);
+				if (std::abs(e) > 1.0) // fringe-order errors
+					continue;
+				s2 += e * e;
+				n++;
+			}
+	return n ? std::sqrt(s2 / double(n)) : std::numeric_limits<double>::quiet_NaN();
+}
+
+} // namespace
+
 Status fit_models(Calibration &cal, const std::vector<HeightTarget> &targets, ModelType want, FitReport &rep)
 {
 	rep = FitReport();
 	cv::Mat ref = cal.reference_fringes();
 	cv::Mat ga, gb, pa, pb;
 	if (cal.camera.valid()) {
-		Status s = fit_geometric(ref, cal.camera, targets, rep.geometric);
+		Status s = cal.projector.fitted ? geometric_from_projector(cal.projector, cal.camera,
+									     cal.pattern.period_q16 / 65536.0, ref, rep.geometric)
+						: fit_geometric(ref, cal.camera, targets, rep.geometric);
+		rep.geometric_from_projector = cal.projector.fitted;
+		if (s && rep.geometric_from_projector)
+			s = target_residuals(ref, cal.camera, targets, rep.geometric);
 		if (s) {
 			geometric_ab(rep.geometric, cal.camera, ref, ga, gb);
 			rep.geometric_ok = true;
@@ -324,6 +385,8 @@ Status fit_models(Calibration &cal, const std::vector<HeightTarget> &targets, Mo
 	} else {
 		rep.per_pixel_error = "needs at least two planes of known height";
 	}
+	if (rep.per_pixel_ok && rep.geometric_ok)
+		rep.geometric_vs_per_pixel_mm = height_difference(ref, planes, ga, gb, pa, pb);
 	if (want == ModelType::None)
 		want = rep.per_pixel_ok ? ModelType::PerPixel : ModelType::Geometric;
 	if (want == ModelType::PerPixel && !rep.per_pixel_ok)

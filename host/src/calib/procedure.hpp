@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -97,10 +98,16 @@ struct FitReport {
 	bool per_pixel_ok = false;
 	std::string per_pixel_error;
 	long filled_from_geometric = 0; // per-pixel model: pixels without every plane, given the geometric a, b
+	bool geometric_from_projector = false; // the geometric model is built from cal.projector, not fitted to heights
+	// Both models fitted: RMS of geometric minus per-pixel height over the
+	// plane targets' pixels, mm (NaN otherwise).
+	double geometric_vs_per_pixel_mm = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Fits the models from the targets' phase maps and stores `want` (None =
 // per-pixel when there are >= 2 plane targets, else geometric) in cal
+// (the geometric model from cal.projector when it is fitted, else fitted
+// to the targets' heights)
 // (a, b and the parameters) and the default measurement volume of the
 // targets' heights (default_volume), then builds the height map.
 Status fit_models(Calibration &cal, const std::vector<HeightTarget> &targets, ModelType want, FitReport &rep);

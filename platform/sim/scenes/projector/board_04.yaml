@@ -1,0 +1,13 @@
+%YAML:1.0
+---
+# Projector calibration view: the pose of camera/board_04.yaml with the grey
+# chessboard (dark squares at half the white's reflectance, so the pattern's
+# colour sequence stays readable across them) and the room light off (the
+# rig's ambient): the projector lights it, white for the corners, the
+# pattern for their phase.
+include: ../camera/board_room.yaml
+name: projector_board_04
+radiometry:
+  ambient: 0.02
+objects:
+  - { type: plate, name: board, center: [-9.6, 36.4, 50.0], tilt: [0, -30, 20], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm_grey.png }
