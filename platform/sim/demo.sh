@@ -28,19 +28,12 @@ views=$(ls $S/camera/board_[0-9]*.yaml | paste -sd, -)
 "$fringe" calibrate-camera --views "$views" --plane $S/camera/board_plane.yaml --report "$out/camera" \
 	--out "$out/camera.yaml" --json > "$out/camera_calibration.json"
 
-log "calibrate: reference plane, planes at 10, 20, 30, 40 mm; verify on the 25 mm gauge block"
-"$fringe" calibrate --reference $S/plane_0.yaml --camera "$out/camera.yaml" \
+log "calibrate: reference plane, the projector from 9 chessboard views under the pattern, planes at 10, 20, 30, 40 mm; verify on the 25 mm gauge block"
+pviews=$(ls $S/projector/board_*.yaml | paste -sd, -)
+"$fringe" calibrate --reference $S/plane_0.yaml --camera "$out/camera.yaml" --projector-views "$pviews" \
 	--targets $S/plane_10.yaml=10,$S/plane_20.yaml=20,$S/plane_30.yaml=30,$S/plane_40.yaml=40 \
 	--pattern "$out/pattern/pattern.yaml" --profile "$out/compensation/profile.yaml" \
 	--verify $S/gauge_block.yaml --out "$out/calib.yaml" --json > "$out/calibration.json"
-
-log "calibrate: the projector from 9 chessboard views under the pattern, the geometric model from it"
-pviews=$(ls $S/projector/board_*.yaml | paste -sd, -)
-"$fringe" calibrate --quiet --reference $S/plane_0.yaml --camera "$out/camera.yaml" \
-	--targets $S/plane_10.yaml=10,$S/plane_20.yaml=20,$S/plane_30.yaml=30,$S/plane_40.yaml=40 \
-	--pattern "$out/pattern/pattern.yaml" --profile "$out/compensation/profile.yaml" \
-	--projector-views "$pviews" --model geometric --verify $S/gauge_block.yaml \
-	--out "$out/calib_projector.yaml" --json > "$out/projector_calibration.json"
 
 # The colour stage (opt-in: on white scenes it still makes a few wrong fringe
 # orders) for the coloured scenes: the same calibration with it on.
@@ -64,14 +57,15 @@ printf '{"views":%s,"rms_px":%s,"fx":%s,"fy":%s,"cx":%s,"cy":%s,"focal_error_per
 	"$(val "$cj" views)" "$(val "$cj" rms_px)" "$(val "$cj" fx)" "$(val "$cj" fy)" "$(val "$cj" cx)" "$(val "$cj" cy)" \
 	"$(val "$truth" focal_error_percent)" "$(val "$truth" principal_point_error_px)" "$lateral" > "$out/camera.json"
 
-pj=$(cat "$out/projector_calibration.json")
+# The projector calibration against the simulator's projector (the same
+# calibration: its geometric model is the fitted projector's).
+pj=$(grep -o '"projector":{.*}}' "$out/calibration.json")
 ptruth=$(grep -o '"sim_truth":{[^}]*}' <<< "$pj")
-pverify=$(grep -o '"verify":{[^}]*}' <<< "$pj")
-printf '{"views":%s,"rms_px":%s,"f_px":%s,"c_px":%s,"tilt_deg":%s,"f_error_percent":%s,"c_error_px":%s,"centre_error_mm":%s,"rotation_error_deg":%s,"true_tilt_deg":%s,"geometric_vs_per_pixel_mm":%s,"gauge_block_rms_mm":%s}\n' \
+printf '{"views":%s,"rms_px":%s,"f_px":%s,"c_px":%s,"tilt_deg":%s,"f_error_percent":%s,"c_error_px":%s,"centre_error_mm":%s,"rotation_error_deg":%s,"true_tilt_deg":%s,"geometric_vs_per_pixel_mm":%s}\n' \
 	"$(val "$pj" views)" "$(val "$pj" rms_px)" "$(val "$pj" f_px)" "$(val "$pj" c_px)" "$(val "$pj" tilt_deg)" \
 	"$(val "$ptruth" f_error_percent)" "$(val "$ptruth" c_error_px)" "$(val "$ptruth" centre_error_mm)" \
-	"$(val "$ptruth" rotation_error_deg)" "$(val "$ptruth" tilt_deg)" "$(val "$pj" geometric_vs_per_pixel_mm)" \
-	"$(val "$pverify" rms_mm)" > "$out/projector.json"
+	"$(val "$ptruth" rotation_error_deg)" "$(val "$ptruth" tilt_deg)" \
+	"$(grep -o '"geometric_vs_per_pixel_mm":[^,}]*' "$out/calibration.json" | sed 's/.*://')" > "$out/projector.json"
 
 rows=()
 for sc in $scenes; do
@@ -119,8 +113,7 @@ printf '\nprojector calibration from %s board views under the pattern against th
 printf '%-40s %10.4f\n' "column residual RMS px" "$(val "$pr" rms_px)" "focal error %" "$(val "$pr" f_error_percent)" \
 	"principal point (column) error px" "$(val "$pr" c_error_px)" "centre error mm (off its line)" "$(val "$pr" centre_error_mm)" \
 	"rotation error deg" "$(val "$pr" rotation_error_deg)" "axis tilt vs plane normal deg" "$(val "$pr" tilt_deg)" \
-	"  true tilt deg" "$(val "$pr" true_tilt_deg)" "geometric vs per-pixel, planes, RMS mm" "$(val "$pr" geometric_vs_per_pixel_mm)" \
-	"gauge block RMS mm (geometric model)" "$(val "$pr" gauge_block_rms_mm)"
-printf '\nresults in %s: camera.yaml, camera.json, camera/ (corners, residuals), calib.yaml, calib_projector.yaml, projector.json,\ncalib_colour.yaml (colour stage on: the coloured scenes), compensation/ (pattern, phase_error.png), and per scene\n' "$out"
+	"  true tilt deg" "$(val "$pr" true_tilt_deg)" "geometric vs per-pixel, planes, RMS mm" "$(val "$pr" geometric_vs_per_pixel_mm)"
+printf '\nresults in %s: camera.yaml, camera.json, camera/ (corners, residuals), calib.yaml, projector.json,\ncalib_colour.yaml (colour stage on: the coloured scenes), compensation/ (pattern, phase_error.png), and per scene\n' "$out"
 printf 'height.png, height.tiff, mask.png, cloud.ply, preview.png, profile_*.csv/png, report.png and the\n'
 printf 'summary.json manifest; <scene>.json is the scan'"'"'s summary, accuracy.json holds the table above.\n'
