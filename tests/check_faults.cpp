@@ -107,8 +107,8 @@ Tally alternate(Head &h, int n, const ScanOptions &base)
 		const bool bright = i % 2 == 0;
 		o.pattern = bright ? white : black;
 		bool right = true;
-		DecodeFn check = [&](const cv::Mat &bgr, ScanResult &) -> Status {
-			double m = mean_of(bgr);
+		DecodeFn check = [&](const fringe_image &f, ScanResult &) -> Status {
+			double m = mean_of(cv::Mat(int(f.height), int(f.width), CV_8UC3, const_cast<uint8_t *>(f.data), f.stride));
 			right = bright ? m > 100 : m < 40;
 			return Status::ok();
 		};

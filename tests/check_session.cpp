@@ -26,6 +26,7 @@ void sleep_until_ns(int64_t t)
 struct Shared {
 	int64_t shown_ns = 0;   // last flip
 	unsigned releases = 0;  // frame holds released
+	unsigned handed = 0;    // frames handed out
 	bool held_during_decode = false;
 	std::shared_ptr<int> live_hold; // the hold of the frame being handed out
 };
@@ -159,7 +160,7 @@ private:
 		out.format = PixelFormat::BGR888;
 		out.sequence = seq_++;
 		out.timestamp_ns = ts;
-		auto h = std::make_shared<int>(0);
+		s_.handed++;
 		Shared *sh = &s_;
 		out.hold = std::shared_ptr<void>(new int(0), [sh](void *p) {
 			sh->releases++;
@@ -233,12 +234,12 @@ struct Rig {
 		opt.show_timeout_ms = 100;
 		opt.trigger_timeout_ms = 100;
 		opt.capture_timeout_ms = 150;
-		decode = [this](const cv::Mat &bgr, ScanResult &r) {
+		decode = [this](const fringe_image &f, ScanResult &r) {
 			decodes++;
 			decoded_ts = r.timestamp_ns;
-			sh.held_during_decode = sh.releases == 0;
-			ck_assert_int_eq(bgr.cols, 64);
-			ck_assert_int_eq(bgr.rows, 48);
+			sh.held_during_decode = sh.releases + 1 == sh.handed; // the frame being decoded is not back yet
+			ck_assert_int_eq(f.width, 64);
+			ck_assert_int_eq(f.height, 48);
 			return Status::ok();
 		};
 	}
@@ -270,7 +271,8 @@ START_TEST(scan_with_trigger)
 	ck_assert_uint_eq(r.cam->stopped, 1);
 	for (int64_t t : r.cam->stale_ts)
 		ck_assert(t != res.timestamp_ns);
-	ck_assert(!r.sh.held_during_decode); // the buffer went back before decoding
+	ck_assert(r.sh.held_during_decode); // decoded from the camera's buffer, no copy first
+	ck_assert_uint_eq(r.sh.releases, r.sh.handed); // and every buffer went back after
 	ck_assert_str_eq(res.source.c_str(), "fake camera");
 	ck_assert_int_eq(res.frame.type(), CV_8UC3);
 }

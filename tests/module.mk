@@ -189,10 +189,11 @@ fuzz-run: $(FUZZ_RUN_NAMES:%=$(B)/tests/fuzz/replay_%)
 BENCH_BIN := $(B)/tests/bench/bench_decode
 A64_LIB_DIR := $(B)-aarch64-size
 # OpenCV (cvtColor, the outside reference) is linked into the benchmark only.
-$(BENCH_BIN): $(B)/tests/bench/bench_decode.o $(B)/tests/bench/opencv_hsv.o $(TEST_COMMON_C_OBJS) $(LIB_A)
+# The end-to-end run (e2e.cpp) links the host library.
+BENCH_OBJS := $(B)/tests/bench/opencv_hsv.o $(B)/tests/bench/e2e.o $(B)/tests/common/synth_calib.o
+$(BENCH_BIN): $(B)/tests/bench/bench_decode.o $(BENCH_OBJS) $(TEST_COMMON_C_OBJS) $(HOST_A) $(LIB_A)
 	$(call say,LD,$@)
-	$(Q)$(CXX) $(LDFLAGS_SAN) -o $@ $< $(B)/tests/bench/opencv_hsv.o $(TEST_COMMON_C_OBJS) $(LIB_A) \
-		-lopencv_imgproc -lopencv_core -lpthread -lm
+	$(Q)$(CXX) $(LDFLAGS_SAN) -o $@ $< $(BENCH_OBJS) $(TEST_COMMON_C_OBJS) $(HOST_LINK) -lm
 
 ## bench: decode benchmark at 1024x768 .. 4056x3040 per SIMD path, against memcpy and OpenCV's HSV (native only; BENCH_ARGS=--json)
 bench: $(BENCH_BIN)
@@ -243,4 +244,4 @@ emulated-head:
 # header dependencies of the fuzz targets and the benchmark (without them a
 # changed header left their objects stale)
 -include $(FUZZ_NAMES:%=$(B)/tests/fuzz/%.d) $(B)/tests/fuzz/replay_main.d $(B)/tests/bench/bench_decode.d \
-	$(B)/tests/bench/opencv_hsv.d
+	$(B)/tests/bench/opencv_hsv.d $(B)/tests/bench/e2e.d

@@ -202,6 +202,27 @@ FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const s
 	return total;
 }
 
+FRINGE_API int fringe_decode_period(const struct fringe_decoder *dec, const struct fringe_decode_stats *stats,
+				    uint32_t *period_q16)
+{
+	uint64_t total = 0, half, before = 0;
+	uint32_t b;
+
+	if (!dec || !stats || !period_q16)
+		return FRINGE_ERR_INVAL;
+	for (b = 0; b < FRINGE_WIDTH_BINS; b++)
+		total += stats->width_hist[b];
+	if (total == 0 || total < dec->lines)
+		return FRINGE_ERR_NOFRINGE;
+	/* the median, linear within its bin: (b + (half - before) / count) / 32 periods */
+	half = total / 2;
+	for (b = 0; before + stats->width_hist[b] <= half; b++)
+		before += stats->width_hist[b];
+	*period_q16 = (uint32_t)((uint64_t)dec->cfg.period_q16 * b / 32u +
+				 (uint64_t)dec->cfg.period_q16 * (half - before) / (32u * stats->width_hist[b]));
+	return 0;
+}
+
 FRINGE_API int fringe_decode_check(const struct fringe_decode_stats *stats)
 {
 	if (!stats)

@@ -416,14 +416,24 @@ static void guard_width_jumps(struct fringe__line *line)
 	}
 }
 
-static void add_stats(const struct fringe__line *line, struct fringe_decode_stats *stats)
+static void add_stats(const struct fringe_decoder *dec, const struct fringe__line *line,
+		      struct fringe_decode_stats *stats)
 {
+	/* width bins of 1/32 period: bin = width_q8 * 32 / P8 */
+	const uint32_t P8 = FRINGE__MAX(dec->cfg.period_q16 >> 8, 1u);
 	uint32_t f;
 
 	stats->fringes += line->nf;
 	for (f = 0; f < line->nf; f++) {
-		stats->proven += line->fr[f].proven;
-		stats->anchored += line->fr[f].anchored;
+		const struct fringe__fringe *fr = &line->fr[f];
+
+		stats->proven += fr->proven;
+		stats->anchored += fr->anchored;
+		if (fr->shaped) {
+			uint32_t bin = (uint32_t)(((uint64_t)fr->hw[0] + fr->hw[1]) * 32u / P8);
+
+			stats->width_hist[FRINGE__MIN(bin, FRINGE_WIDTH_BINS - 1u)]++;
+		}
 	}
 }
 
@@ -452,5 +462,5 @@ void fringe__order(const struct fringe_decoder *dec, struct fringe__line *line)
 		}
 	}
 	if (line->out->stats)
-		add_stats(line, line->out->stats);
+		add_stats(dec, line, line->out->stats);
 }

@@ -19,6 +19,7 @@
 #include "core/scan_result.hpp"
 #include "io/colour.hpp"
 #include "io/pattern_file.hpp"
+#include "session/pipeline.hpp"
 
 namespace py = pybind11;
 
@@ -137,20 +138,20 @@ struct Calibration {
 		Status s;
 		{
 			py::gil_scoped_release nogil;
-			// The frame is borrowed for the call only. estimate_colour and
-			// the period check treat the channels alike, so an RGB frame
-			// gives an RGB colour plane.
+			// The frame is borrowed for the call only (the band pipeline
+			// reads it in place). The colour estimate treats the channels
+			// alike, so an RGB frame gives an RGB colour plane.
 			r.frame = cv::Mat(h, w, CV_8UC3, const_cast<uint8_t *>(a.data()));
 			fringe_image img{a.data(), uint32_t(w), uint32_t(h), uint32_t(3 * w),
 					 uint32_t(bgr ? FRINGE_FMT_BGR888 : FRINGE_FMT_RGB888)};
-			s = decoder.decode(img, r.decode);
+			PipelineOptions po;
+			po.colour = true;
+			s = process_frame(cal, decoder, img, r, po);
 			if (s)
-				s = calib::check_frame(cal, r);
-			if (s)
-				s = calib::apply(cal, r);
+				s = check_and_apply(cal, r);
 			if (s) {
-				cv::Mat c;
-				if (!estimate_colour(r.frame, r.decode, ColourOptions(), c))
+				cv::Mat c = r.colour;
+				if (c.empty() && !estimate_colour(r.frame, r.decode, ColourOptions(), c))
 					c = r.frame;
 				if (bgr)
 					cv::cvtColor(c, res->colour, cv::COLOR_BGR2RGB);

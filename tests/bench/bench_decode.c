@@ -12,7 +12,10 @@
  * workspace and table bytes, and the cost of the colour stage
  * (fringe/colour.h): decode time with it on (and the surface colour plane) over off, 1 thread, best path,
  * the two timed alternately in the same run (median of the ratios,
- * colour_ratio). --json prints one JSON object.
+ * colour_ratio). And the end-to-end time, frame -> heights + points +
+ * surface colour through the host's band pipeline (e2e.cpp), per path and
+ * thread count in the same repeats (e2e_ns_per_pixel, and ratio_e2e over
+ * the decode alone). --json prints one JSON object.
  * Options: --json, --repeat N, --sizes WxH[,WxH...], --text-aarch64 BYTES.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -25,6 +28,7 @@
 
 #include "../libfringe/src/internal.h"
 #include "common/frame.h"
+#include "bench/e2e.h"
 #include "bench/opencv_hsv.h"
 
 static double now(void)
@@ -148,8 +152,8 @@ int main(int argc, char **argv)
 	if (!json) {
 		printf("libfringe %u.%u.%u decode benchmark (best path %s), %d cores, median of %d\n", FRINGE_VERSION_MAJOR,
 		       FRINGE_VERSION_MINOR, FRINGE_VERSION_PATCH, fringe_simd_arch(), cores, repeat);
-		printf("%-10s %-5s %3s %8s %8s %8s %8s %8s %9s %9s\n", "size", "simd", "thr", "ns/px", "fps", "xmemcpy",
-		       "xhsv", "xcvhsv", "ws B/px", "speedup");
+		printf("%-10s %-5s %3s %8s %8s %8s %8s %8s %9s %9s %8s %6s\n", "size", "simd", "thr", "ns/px", "fps",
+		       "xmemcpy", "xhsv", "xcvhsv", "ws B/px", "speedup", "e2e", "xdec");
 	}
 	for (s = 0; s < nsizes; s++) {
 		uint32_t W = sizes[s][0], H = sizes[s][1], y;
@@ -163,7 +167,8 @@ int main(int argc, char **argv)
 		uint8_t *data, *copy, *sv, *vv;
 		uint16_t *hv;
 		double *t_mem = malloc(sizeof(double) * (size_t)repeat), *t_hsv = malloc(sizeof(double) * (size_t)repeat);
-		double *t_cv = malloc(sizeof(double) * (size_t)repeat), *t_dec[2][2], m_mem, m_hsv, m_cv;
+		double *t_cv = malloc(sizeof(double) * (size_t)repeat), *t_dec[2][2], *t_e2e[2][2], m_mem, m_hsv, m_cv;
+		struct bench_e2e *e2e[2][2];
 		struct job jobs[64];
 		int th[2] = {1, cores}, nth = cores > 1 ? 2 : 1, p, k, r;
 
@@ -188,8 +193,12 @@ int main(int argc, char **argv)
 				return 1;
 			}
 			ws = FRINGE__MAX(ws, fringe_decode_workspace_size(&dec[p]));
-			for (k = 0; k < nth; k++)
+			for (k = 0; k < nth; k++) {
 				t_dec[p][k] = malloc(sizeof(double) * (size_t)repeat);
+				t_e2e[p][k] = malloc(sizeof(double) * (size_t)repeat);
+				if (!(e2e[p][k] = bench_e2e_new(&cfg, &img, (unsigned)th[k])))
+					return 1;
+			}
 		}
 		out.phase_q16 = malloc(4 * n);
 		out.flags = malloc(n);
@@ -205,8 +214,11 @@ int main(int argc, char **argv)
 		memcpy(copy, data, 3 * n);
 		bench_opencv_hsv(data, W, H, 3 * W);
 		for (p = 0; p < npaths; p++)
-			for (k = 0; k < nth; k++)
+			for (k = 0; k < nth; k++) {
 				decode_once(&dec[p], &img, &out, jobs, th[k]);
+				if (bench_e2e_run(e2e[p][k], &img) < 0)
+					return 1;
+			}
 		for (a = 0; a < repeat; a++) {
 			double t0 = now();
 
@@ -225,6 +237,8 @@ int main(int argc, char **argv)
 							fprintf(stderr, "decode: %s\n", fringe_strerror(jobs[i].ret));
 							return 1;
 						}
+					if ((t_e2e[p][k][a] = bench_e2e_run(e2e[p][k], &img)) < 0)
+						return 1;
 				}
 		}
 		m_mem = median(t_mem, repeat);
@@ -235,23 +249,28 @@ int main(int argc, char **argv)
 			double t1 = median(t_dec[p][0], repeat);
 
 			for (k = 0; k < nth; k++) {
-				double tm = median(t_dec[p][k], repeat);
+				double tm = median(t_dec[p][k], repeat), te = median(t_e2e[p][k], repeat);
 
 				if (!json)
-					printf("%4ux%-5u %-5s %3d %8.2f %8.1f %8.1f %8.2f %8.2f %9.1f %9.2f\n", W, H, name, th[k],
-					       tm * 1e9 / n, 1 / tm, tm / m_mem, tm / m_hsv, tm / m_cv, (double)ws / W, t1 / tm);
+					printf("%4ux%-5u %-5s %3d %8.2f %8.1f %8.1f %8.2f %8.2f %9.1f %9.2f %8.2f %6.2f\n", W, H, name,
+					       th[k], tm * 1e9 / n, 1 / tm, tm / m_mem, tm / m_hsv, tm / m_cv, (double)ws / W, t1 / tm,
+					       te * 1e9 / n, te / tm);
 				rl += (size_t)snprintf(
 					results + rl, sizeof(results) - rl,
 					"%s{\"width\":%u,\"height\":%u,\"threads\":%d,\"ns_per_pixel\":%.3f,\"fps\":%.2f,"
 					"\"ratio_memcpy\":%.2f,\"ratio_hsv\":%.3f,\"speedup\":%.3f,\"workspace_bytes\":%zu,"
 					"\"workspace_bytes_per_px_width\":%.2f,\"memcpy_ns_per_pixel\":%.3f,"
 					"\"hsv_ns_per_pixel\":%.3f,\"simd\":\"%s\",\"ratio_opencv_hsv\":%.3f,"
-					"\"opencv_hsv_ns_per_pixel\":%.3f}",
+					"\"opencv_hsv_ns_per_pixel\":%.3f,\"e2e_ns_per_pixel\":%.3f,\"ratio_e2e\":%.3f}",
 					rl ? "," : "", W, H, th[k], tm * 1e9 / n, 1 / tm, tm / m_mem, tm / m_hsv, t1 / tm, ws,
-					(double)ws / W, m_mem * 1e9 / n, m_hsv * 1e9 / n, name, tm / m_cv, m_cv * 1e9 / n);
+					(double)ws / W, m_mem * 1e9 / n, m_hsv * 1e9 / n, name, tm / m_cv, m_cv * 1e9 / n,
+					te * 1e9 / n, te / tm);
 			}
-			for (k = 0; k < nth; k++)
+			for (k = 0; k < nth; k++) {
 				free(t_dec[p][k]);
+				free(t_e2e[p][k]);
+				bench_e2e_free(e2e[p][k]);
+			}
 		}
 		if (!json)
 			printf("%4ux%-5u references: memcpy %.3f, own HSV row %.3f, OpenCV cvtColor HSV %.3f ns/px\n", W, H,
@@ -314,7 +333,8 @@ int main(int argc, char **argv)
 		else
 			printf("not measured (no aarch64 build)\n");
 		printf("targets: decode <= 3x one OpenCV HSV pass (xcvhsv) on the best path, <= 64 B workspace per px "
-		       "of width, <= 64 KiB tables, 2-thread speed-up >= 1.8x\n");
+		       "of width, <= 64 KiB tables, 2-thread speed-up >= 1.8x, end-to-end (e2e ns/px: frame -> heights, "
+		       "points, colour) <= 1.3x the decode (xdec)\n");
 	}
 	return 0;
 }

@@ -142,7 +142,7 @@ Status run(const Args &a)
 		OutputSummary sum;
 		s = read_frame(f, r.frame);
 		if (s)
-			s = c.decoder.decode(r.frame, r.decode, stages).context(f);
+			s = process_frame(*c.cal, c.decoder, bgr_view(r.frame), r, pipeline_options(oo, stages)).context(f);
 		if (s)
 			s = finish_result(c, r, oo, dir, &written, &sum);
 		j.begin_object().str("frame", f).boolean("ok", s.is_ok());

@@ -52,7 +52,7 @@ Status run(const Args &a)
 	ScanResult r;
 	ScanStats st;
 	info(a, "scan: " + board.name + " head (" + board.source + ")");
-	if (!(s = run_scan(board.head, so, decode_with(c.decoder, stages), r, &st)))
+	if (!(s = run_scan(board.head, so, process_with(*c.cal, c.decoder, pipeline_options(oo, stages)), r, &st)))
 		return s.context("scan");
 	r.source = board.source;
 	std::vector<std::string> written;

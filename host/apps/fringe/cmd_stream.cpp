@@ -108,7 +108,7 @@ Status run(const Args &a)
 		progress(a, line);
 		return Status::ok();
 	};
-	s = run_stream(board.head, so, decode_with(c.decoder, false), on_result);
+	s = run_stream(board.head, so, process_with(*c.cal, c.decoder, pipeline_options(oo, false)), on_result);
 	if (!a.quiet)
 		std::fprintf(stderr, "\n");
 	double secs = (now_ns() - t0) / 1e9;

@@ -45,9 +45,7 @@ Status open_calibrated_head(const Args &a, Board &board, Calibrated &c, ScanOpti
 Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &opt, const std::string &dir,
 		     std::vector<std::string> *written, OutputSummary *summary)
 {
-	Status s = calib::check_frame(*c.cal, r);
-	if (s)
-		s = calib::apply(*c.cal, r);
+	Status s = check_and_apply(*c.cal, r);
 	if (!s || dir.empty())
 		return s;
 	OutputOptions o = opt;
@@ -63,6 +61,15 @@ Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &op
 	if (summary)
 		*summary = sum;
 	return s;
+}
+
+PipelineOptions pipeline_options(const OutputOptions &opt, bool stages)
+{
+	PipelineOptions p;
+	p.stages = stages;
+	p.colour = opt.ply || opt.mesh; // the points' colour, for cloud.ply and the mesh
+	p.colour_opt = opt.colour;
+	return p;
 }
 
 void result_json(Json &j, const ScanResult &r, const OutputSummary &sum)

@@ -14,6 +14,7 @@
 #include "core/json.hpp"
 #include "core/metrics.hpp"
 #include "io/outputs.hpp"
+#include "session/pipeline.hpp"
 #include "session/scan_session.hpp"
 
 namespace fringe::cli {
@@ -36,7 +37,12 @@ Status load_calibrated(const Args &a, uint32_t width, uint32_t height, Calibrate
 // against the head's camera, and the (compensated) pattern to show in so.
 Status open_calibrated_head(const Args &a, Board &board, Calibrated &c, ScanOptions &so);
 
-// Heights and points from the decode (calib::apply), then the output files
+// The band pipeline's options for these outputs (the points' colour only
+// when a cloud or a mesh is written).
+PipelineOptions pipeline_options(const OutputOptions &opt, bool stages);
+
+// The frame judged and its heights and points (check_and_apply: after the
+// band pipeline, or calib::apply after a plain decode), then the output files
 // into dir (unless dir is empty). A frame in which nothing decodes is
 // Error::NoFringes, and no file is written for it.
 Status finish_result(const Calibrated &c, ScanResult &r, const OutputOptions &opt, const std::string &dir,

@@ -207,25 +207,18 @@ Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &pro
 
 // A frame of another pattern (another period, same De Bruijn sequence)
 // decodes "successfully" into wrong heights. Its fringes are wider or
-// narrower than the calibration's: the median spacing over every 8th line
-// must lie within kPeriodTolerance of the calibrated camera-side period.
-// Heights within a scanner's range change the period by a few per cent (the
-// shipped scenes: -5 % .. +1 %), another pattern by far more.
+// narrower than the calibration's: the median width of the complete
+// fringes the decoder found (DecodeResult::period_q16) must lie within
+// kPeriodTolerance of the calibrated camera-side period. Heights within a
+// scanner's range change the period by a few per cent (the shipped scenes:
+// -5 % .. +1 %), another pattern by far more.
 constexpr double kPeriodTolerance = 0.15;
 
 static Status check_period(const Calibration &cal, const ScanResult &r)
 {
-	const cv::Mat &f = r.frame;
-	if (f.empty() || f.type() != CV_8UC3 || cal.period_q16 == 0 || cal.pattern.orientation != FRINGE_VERTICAL)
-		return Status::ok();
-	const int step = f.rows >= 64 ? 8 : 1;
-	fringe_image img{f.data, uint32_t(f.cols), uint32_t(f.rows / step), uint32_t(f.step * step),
-			 FRINGE_FMT_BGR888};
-	std::vector<uint64_t> work(fringe_estimate_period_workspace_size(img.width) / 8 + 1);
-	uint32_t p = 0;
-	if (fringe_estimate_period(&img, FRINGE_VERTICAL, work.data(), work.size() * 8, &p) != 0)
+	if (r.decode.period_q16 == 0 || cal.period_q16 == 0)
 		return Status::ok(); // too few fringes to tell; the decode itself judges them
-	const double seen = p / 65536.0, want = cal.period_q16 / 65536.0;
+	const double seen = r.decode.period_q16 / 65536.0, want = cal.period_q16 / 65536.0;
 	if (std::fabs(seen / want - 1.0) <= kPeriodTolerance)
 		return Status::ok();
 	char m[240];
@@ -245,48 +238,41 @@ Status check_frame(const Calibration &cal, const ScanResult &r)
 	return check_period(cal, r);
 }
 
-Status apply(const Calibration &cal, ScanResult &res)
+Status apply_begin(const Calibration &cal, ScanResult &res)
 {
-	const DecodeResult &d = res.decode;
-	if (d.phase.empty() || d.phase.cols != static_cast<int>(cal.width) || d.phase.rows != static_cast<int>(cal.height))
-		return bad("decoded frame is " + std::to_string(d.phase.cols) + "x" + std::to_string(d.phase.rows) +
-			   ", the calibration is for " + std::to_string(cal.width) + "x" + std::to_string(cal.height));
 	if (cal.height_px.size() != size_t(cal.width) * cal.height)
 		return bad("height map not built (call build() or load())");
-	const int w = static_cast<int>(cal.width), h = static_cast<int>(cal.height);
-	std::vector<int32_t> hum(size_t(w) * h);
+	res.height_mm.create(int(cal.height), int(cal.width), CV_32FC1);
+	res.points.create(int(cal.height), int(cal.width), CV_32FC3);
+	return Status::ok();
+}
+
+Status apply_rows(const Calibration &cal, ScanResult &res, uint32_t y0, uint32_t y1, ApplyCounts &n)
+{
+	const int w = static_cast<int>(cal.width);
 	fringe_height_map map = cal.height_map();
-	uint8_t *flags = d.flags.empty() ? nullptr : res.decode.flags.data;
-	int32_t n = fringe_height_rows(&map, reinterpret_cast<const uint32_t *>(d.phase.data), flags, 0, cal.height,
-				       hum.data());
-	if (n < 0)
-		return {Error::Internal, std::string("height: ") + fringe_strerror(n)};
-	if (flags) {
-		const long out = static_cast<long>(cv::countNonZero((res.decode.flags & FRINGE_PX_RANGE) != 0));
-		if (fringe_height_check(uint64_t(n), uint64_t(out)) == FRINGE_ERR_MISMATCH) {
-			char m[400];
-			std::snprintf(m, sizeof m,
-				      "%.0f %% of the decoded pixels give heights outside the calibration's measurement "
-				      "volume (%.1f .. %.1f mm): a frame the calibration does not fit (scaled by another lens "
-				      "or camera distance, flipped, the pattern image itself, another head), or a scene "
-				      "outside the volume (calibrate with --volume); nothing written",
-				      100.0 * double(out) / double(out + n), cal.volume_mm[0], cal.volume_mm[1]);
-			return {Error::NoFringes, m};
-		}
-	}
-	res.projector_period_px = cal.pattern.period_q16 / 65536.0;
-	res.height_mm.create(h, w, CV_32FC1);
-	res.points.create(h, w, CV_32FC3);
+	uint8_t *flags = res.decode.flags.empty() ? nullptr : res.decode.flags.data;
+	// libfringe's int32 um go into the float plane, each converted in place.
+	int32_t *hum = reinterpret_cast<int32_t *>(res.height_mm.data);
+	int32_t valid = fringe_height_rows(&map, reinterpret_cast<const uint32_t *>(res.decode.phase.data), flags, y0,
+					   y1, hum);
+	if (valid < 0)
+		return {Error::Internal, std::string("height: ") + fringe_strerror(valid)};
+	n.valid += valid;
 	const float nanf = std::numeric_limits<float>::quiet_NaN();
-	const bool cam = cal.ray_xy.size() == size_t(w) * h * 2;
+	const bool cam = cal.ray_xy.size() == size_t(w) * cal.height * 2;
 	const double cx = cal.camera.C.x(), cy = cal.camera.C.y(), cz = cal.camera.C.z();
-	for (int v = 0; v < h; v++) {
+	for (int v = int(y0); v < int(y1); v++) {
 		float *hp = res.height_mm.ptr<float>(v);
 		cv::Vec3f *pp = res.points.ptr<cv::Vec3f>(v);
 		uint32_t *ph = res.decode.phase.ptr<uint32_t>(v);
+		const uint8_t *fl = flags ? flags + size_t(v) * w : nullptr;
 		for (int u = 0; u < w; u++) {
-			int32_t um = hum[size_t(v) * w + u];
-			if (um == FRINGE_HEIGHT_INVALID || (flags && !(flags[size_t(v) * w + u] & FRINGE_PX_VALID))) {
+			int32_t um;
+			std::memcpy(&um, &hp[u], sizeof um);
+			if (fl && (fl[u] & FRINGE_PX_RANGE))
+				n.out_of_volume++;
+			if (um == FRINGE_HEIGHT_INVALID || (fl && !(fl[u] & FRINGE_PX_VALID))) {
 				hp[u] = nanf;
 				pp[u] = cv::Vec3f(nanf, nanf, nanf);
 				ph[u] = FRINGE_PHASE_INVALID; // the phase plane agrees with the flags (outside the volume too)
@@ -303,6 +289,37 @@ Status apply(const Calibration &cal, ScanResult &res)
 		}
 	}
 	return Status::ok();
+}
+
+Status apply_end(const Calibration &cal, ScanResult &res, const ApplyCounts &n)
+{
+	res.projector_period_px = cal.pattern.period_q16 / 65536.0;
+	if (res.decode.flags.empty() || fringe_height_check(uint64_t(n.valid), uint64_t(n.out_of_volume)) != FRINGE_ERR_MISMATCH)
+		return Status::ok();
+	res.height_mm.release();
+	res.points.release();
+	char m[400];
+	std::snprintf(m, sizeof m,
+		      "%.0f %% of the decoded pixels give heights outside the calibration's measurement "
+		      "volume (%.1f .. %.1f mm): a frame the calibration does not fit (scaled by another lens "
+		      "or camera distance, flipped, the pattern image itself, another head), or a scene "
+		      "outside the volume (calibrate with --volume); nothing written",
+		      100.0 * double(n.out_of_volume) / double(n.out_of_volume + n.valid), cal.volume_mm[0],
+		      cal.volume_mm[1]);
+	return {Error::NoFringes, m};
+}
+
+Status apply(const Calibration &cal, ScanResult &res)
+{
+	const DecodeResult &d = res.decode;
+	if (d.phase.empty() || d.phase.cols != static_cast<int>(cal.width) || d.phase.rows != static_cast<int>(cal.height))
+		return bad("decoded frame is " + std::to_string(d.phase.cols) + "x" + std::to_string(d.phase.rows) +
+			   ", the calibration is for " + std::to_string(cal.width) + "x" + std::to_string(cal.height));
+	ApplyCounts n;
+	Status s = apply_begin(cal, res);
+	if (s)
+		s = apply_rows(cal, res, 0, cal.height, n);
+	return s ? apply_end(cal, res, n) : s;
 }
 
 // ---- the file ------------------------------------------------------------

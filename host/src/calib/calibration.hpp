@@ -120,6 +120,18 @@ Status check_frame(const Calibration &cal, const ScanResult &result);
 // when the frame does not fit the calibrated head (fringe_height_check: too
 // many pixels outside the volume).
 Status apply(const Calibration &cal, ScanResult &result);
+// apply() in bands (the band pipeline, session/pipeline.hpp): apply_begin
+// checks the sizes and allocates the planes, apply_rows fills rows
+// [y0, y1) and counts into n (bands on threads, each with its own n),
+// apply_end judges the summed counts (and releases the planes on a
+// mismatch). The same planes and flags as apply() for any split.
+struct ApplyCounts {
+	long valid = 0;         // heights written
+	long out_of_volume = 0; // pixels flagged FRINGE_PX_RANGE
+};
+Status apply_begin(const Calibration &cal, ScanResult &result);
+Status apply_rows(const Calibration &cal, ScanResult &result, uint32_t y0, uint32_t y1, ApplyCounts &n);
+Status apply_end(const Calibration &cal, ScanResult &result, const ApplyCounts &n);
 
 // The file.
 uint64_t content_hash(const Calibration &cal);

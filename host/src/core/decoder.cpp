@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
-#include <functional>
 #include <limits>
 #include <thread>
 
@@ -51,6 +50,7 @@ Status Decoder::init(const fringe_decode_config &cfg_in, unsigned threads)
 	threads_ = std::min(threads_, std::max(1u, dec_->lines));
 	work_size_ = fringe_decode_workspace_size(dec_.get());
 	work_.assign(threads_, std::vector<uint64_t>((work_size_ + 7) / 8));
+	pool_ = std::make_unique<ThreadPool>(threads_);
 	return Status::ok();
 }
 
@@ -67,7 +67,7 @@ Status Decoder::decode(const cv::Mat &img, DecodeResult &out, bool stages) const
 	return decode(v, out, stages);
 }
 
-Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) const
+Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages, const BandFn &after) const
 {
 	if (!dec_)
 		return {Error::Internal, "decode: decoder not initialised"};
@@ -100,40 +100,61 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 	} else {
 		out.surface.release();
 	}
-	const uint32_t lines = dec_->lines;
-	std::vector<int32_t> res(threads_, 0);
-	std::vector<fringe_decode_stats> stats(threads_, fringe_decode_stats{});
-	// Each pass over the bands on every thread; the second (the 2-D order
-	// check) reads the lines around its band, so it starts once all are decoded.
-	auto on_bands = [&](const std::function<void(unsigned, uint32_t, uint32_t)> &fn) {
-		auto band = [&](unsigned t) {
-			fn(t, static_cast<uint32_t>(uint64_t(lines) * t / threads_),
-			   static_cast<uint32_t>(uint64_t(lines) * (t + 1) / threads_));
-		};
-		std::vector<std::thread> pool;
-		for (unsigned t = 1; t < threads_; t++)
-			pool.emplace_back(band, t);
-		band(0);
-		for (auto &th : pool)
-			th.join();
+	const uint32_t lines = dec_->lines, T = threads_;
+	std::vector<int32_t> res(T, 0), dropped(T, 0);
+	std::vector<fringe_decode_stats> stats(T, fringe_decode_stats{});
+	std::vector<Status> band_st(T);
+	// Band t of n items.
+	auto part = [T](uint32_t n, unsigned t, uint32_t &a, uint32_t &b) {
+		a = static_cast<uint32_t>(uint64_t(n) * t / T);
+		b = static_cast<uint32_t>(uint64_t(n) * (t + 1) / T);
 	};
-	on_bands([&](unsigned t, uint32_t l0, uint32_t l1) {
+	const bool check = check_orders && c.mode == FRINGE_MODE_COLOUR;
+	// Rows [y0, y1) once final: the phase plane invalid where the 2-D check
+	// dropped the pixel (it keeps its phase in the library, since the check
+	// reads the phase of every band), the surface colour in BGR, then after.
+	auto finish_rows = [&](unsigned t, uint32_t y0, uint32_t y1) {
+		const size_t i0 = size_t(y0) * w, i1 = size_t(y1) * w;
+		if (check)
+			for (size_t i = i0; i < i1; i++)
+				if (o.flags[i] & FRINGE_PX_ORDER_2D)
+					o.phase_q16[i] = FRINGE_PHASE_INVALID;
+		if (!out.surface.empty() && y1 > y0) {
+			cv::Mat rows = out.surface.rowRange(int(y0), int(y1));
+			cv::cvtColor(rows, rows, cv::COLOR_RGB2BGR);
+		}
+		if (after && y1 > y0)
+			band_st[t] = after(t, y0, y1);
+	};
+	// Rows are lines for vertical fringes, so one pass does the band from
+	// the camera's rows to the caller's work when nothing reads across bands.
+	const bool row_lines = c.orientation != FRINGE_HORIZONTAL;
+	const bool fused = row_lines && !check;
+	pool_->run([&](unsigned t) {
+		uint32_t l0, l1;
+		part(lines, t, l0, l1);
 		fringe_decode_out ot = o;
 		ot.stats = &stats[t];
 		res[t] = fringe_decode_lines(dec_.get(), &img, l0, l1, work_[t].data(), work_size_, &ot);
+		if (fused && res[t] >= 0)
+			finish_rows(t, l0, l1);
 	});
-	std::vector<int32_t> dropped(threads_, 0);
-	if (check_orders && c.mode == FRINGE_MODE_COLOUR && std::all_of(res.begin(), res.end(), [](int32_t r) { return r >= 0; }))
-		on_bands([&](unsigned t, uint32_t l0, uint32_t l1) {
-			dropped[t] = fringe_decode_check_orders(dec_.get(), l0, l1, &o);
+	const bool decoded = std::all_of(res.begin(), res.end(), [](int32_t r) { return r >= 0; });
+	// The 2-D order check reads the lines around its band, so it starts once
+	// all are decoded, and the rows are final once all are checked.
+	if (decoded && !fused)
+		pool_->run([&](unsigned t) {
+			uint32_t l0, l1;
+			part(lines, t, l0, l1);
+			if (check)
+				dropped[t] = fringe_decode_check_orders(dec_.get(), l0, l1, &o);
 		});
-	// The library keeps a dropped pixel's phase (the check reads the phase of
-	// every band); once all are checked, the host's plane is invalid where
-	// the flags say so, as everywhere else (DecodeResult::phase).
-	if (std::any_of(dropped.begin(), dropped.end(), [](int32_t d) { return d > 0; }))
-		for (size_t i = 0, n = size_t(w) * size_t(h); i < n; i++)
-			if (o.flags[i] & FRINGE_PX_ORDER_2D)
-				o.phase_q16[i] = FRINGE_PHASE_INVALID;
+	if (decoded && !fused && std::all_of(dropped.begin(), dropped.end(), [](int32_t d) { return d >= 0; }))
+		pool_->run([&](unsigned t) {
+			uint32_t y0, y1;
+			part(c.height, t, y0, y1);
+			finish_rows(t, y0, y1);
+		});
 	out.valid = 0;
 	out.order_2d_dropped = 0;
 	out.stats = fringe_decode_stats{};
@@ -148,9 +169,12 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 		out.stats.fringes += stats[t].fringes;
 		out.stats.proven += stats[t].proven;
 		out.stats.anchored += stats[t].anchored;
+		for (unsigned b = 0; b < FRINGE_WIDTH_BINS; b++)
+			out.stats.width_hist[b] += stats[t].width_hist[b];
 	}
-	if (!out.surface.empty())
-		cv::cvtColor(out.surface, out.surface, cv::COLOR_RGB2BGR);
+	out.period_q16 = 0;
+	if (c.mode == FRINGE_MODE_COLOUR && fringe_decode_period(dec_.get(), &out.stats, &out.period_q16) != 0)
+		out.period_q16 = 0;
 	if (fringe_decode_check(&out.stats) == FRINGE_ERR_MISMATCH) {
 		const fringe_pattern &p = *c.pattern;
 		return {Error::NoFringes,
@@ -161,6 +185,9 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 				" or more that do, a frame of it has over half: another pattern, red and blue swapped, "
 				"or a mirrored image?"};
 	}
+	for (const Status &b : band_st)
+		if (!b)
+			return b;
 	return Status::ok();
 }
 

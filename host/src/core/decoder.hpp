@@ -1,12 +1,16 @@
-// Decoder: libfringe's frame decode for the host, on all cores in row bands.
+// Decoder: libfringe's frame decode for the host, on all cores in bands of
+// lines, on a pool of threads made once at init(). Safe to share between
+// threads: concurrent decode() calls take turns on the pool.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "core/status.hpp"
+#include "core/thread_pool.hpp"
 #include "fringe/fringe.h"
 
 namespace fringe {
@@ -26,7 +30,13 @@ struct DecodeResult {
 	long valid = 0;   // number of valid pixels
 	long order_2d_dropped = 0; // pixels the 2-D order check took the validity of
 	fringe_decode_stats stats{}; // evidence behind the orders (colour mode), whole frame
+	uint32_t period_q16 = 0;     // the period the frame shows (fringe_decode_period), 0: too few fringes
 };
+
+// Work on camera rows [y0, y1) of a decoded frame, called once per band on
+// the pool's thread t (0 .. threads() - 1) when those rows are final
+// (decoded, order-checked); bands are disjoint and cover the frame.
+using BandFn = std::function<Status(unsigned t, uint32_t y0, uint32_t y1)>;
 
 class Decoder {
 public:
@@ -35,8 +45,11 @@ public:
 	Status init(const fringe_decode_config &cfg, unsigned threads = 0);
 	// img: CV_8UC3 in BGR order (OpenCV's convention) or CV_8UC1 in grey mode.
 	Status decode(const cv::Mat &img, DecodeResult &out, bool stages = false) const;
-	// A borrowed view (for example a camera frame).
-	Status decode(const fringe_image &img, DecodeResult &out, bool stages = false) const;
+	// A borrowed view (for example the camera's buffer, RGB888 or BGR888 with
+	// its stride). after, if given, runs on each band right after it (the
+	// band pipeline: heights, points, colour while the band is in cache);
+	// its first error is returned.
+	Status decode(const fringe_image &img, DecodeResult &out, bool stages = false, const BandFn &after = {}) const;
 	const fringe_decoder &state() const { return *dec_; }
 	// The 2-D order check after the decode (fringe_decode_check_orders);
 	// off only to measure what it does.
@@ -47,7 +60,8 @@ private:
 	std::unique_ptr<fringe_decoder> dec_;
 	unsigned threads_ = 1;
 	size_t work_size_ = 0;
-	mutable std::vector<std::vector<uint64_t>> work_; // one workspace per thread
+	std::unique_ptr<ThreadPool> pool_;
+	mutable std::vector<std::vector<uint64_t>> work_; // one workspace per pool thread (used in turn)
 };
 
 // Absolute phase in fringes as double (NaN where invalid).

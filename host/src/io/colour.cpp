@@ -99,6 +99,27 @@ static void colour_line(const cv::Vec3b *const *px, cv::Vec3b *const *out, int n
 	}
 }
 
+// Lines [l0, l1) along the coding axis (rows: camera rows) into colour.
+static void colour_lines(const cv::Mat &frame, bool rows, int half, const ColourOptions &opt, int l0, int l1,
+			 cv::Mat &colour)
+{
+	const int n = rows ? frame.cols : frame.rows;
+	std::vector<const cv::Vec3b *> px(static_cast<size_t>(n));
+	std::vector<cv::Vec3b *> out(static_cast<size_t>(n));
+	std::vector<uint8_t> v;
+	std::vector<int> peaks;
+	for (int l = l0; l < l1; l++) {
+		for (int i = 0; i < n; i++) {
+			int x = rows ? i : l, y = rows ? l : i;
+			px[i] = &frame.at<cv::Vec3b>(y, x);
+			out[i] = &colour.at<cv::Vec3b>(y, x);
+		}
+		colour_line(px.data(), out.data(), n, half, opt, v, peaks);
+	}
+}
+
+static int half_period(double period) { return std::max(1, static_cast<int>(std::lround(period / 2))); }
+
 Status estimate_colour(const cv::Mat &frame, const DecodeResult &dec, const ColourOptions &opt,
 		       cv::Mat &colour)
 {
@@ -119,23 +140,16 @@ Status estimate_colour(const cv::Mat &frame, const DecodeResult &dec, const Colo
 	}
 	if (!(period >= 2 && period < 4096))
 		return {Error::BadInput, "colour: absurd fringe period " + show(period) + " px"};
-	const int half = std::max(1, static_cast<int>(std::lround(period / 2)));
 	colour.create(frame.size(), CV_8UC3);
 	const bool rows = axis == CodingAxis::Rows;
-	const int lines = rows ? frame.rows : frame.cols, n = rows ? frame.cols : frame.rows;
-	std::vector<const cv::Vec3b *> px(static_cast<size_t>(n));
-	std::vector<cv::Vec3b *> out(static_cast<size_t>(n));
-	std::vector<uint8_t> v;
-	std::vector<int> peaks;
-	for (int l = 0; l < lines; l++) {
-		for (int i = 0; i < n; i++) {
-			int x = rows ? i : l, y = rows ? l : i;
-			px[i] = &frame.at<cv::Vec3b>(y, x);
-			out[i] = &colour.at<cv::Vec3b>(y, x);
-		}
-		colour_line(px.data(), out.data(), n, half, opt, v, peaks);
-	}
+	colour_lines(frame, rows, half_period(period), opt, 0, rows ? frame.rows : frame.cols, colour);
 	return Status::ok();
+}
+
+void estimate_colour_rows(const cv::Mat &frame, double period_px, const ColourOptions &opt, int y0, int y1,
+			  cv::Mat &colour)
+{
+	colour_lines(frame, true, half_period(period_px), opt, y0, y1, colour);
 }
 
 } // namespace fringe

@@ -54,5 +54,10 @@ Status measure_fringes(const DecodeResult &dec, CodingAxis &axis, double &period
 // dec is used only for what opt leaves to measure (axis, period).
 Status estimate_colour(const cv::Mat &frame, const DecodeResult &dec, const ColourOptions &opt,
 		       cv::Mat &colour);
+// The same for camera rows [y0, y1) of a frame whose coding axis is Rows,
+// with the period given (2 .. 4096 px), into colour (allocated, frame's
+// size): the band pipeline's step (session/pipeline.hpp).
+void estimate_colour_rows(const cv::Mat &frame, double period_px, const ColourOptions &opt, int y0, int y1,
+			  cv::Mat &colour);
 
 } // namespace fringe

@@ -181,17 +181,24 @@ Status ScanSession::capture(const DecodeFn &decode, ScanResult &out)
 		break;
 	}
 	out = ScanResult{};
-	Status s = frame_to_bgr(f, out.frame);
 	out.sequence = f.sequence;
 	out.timestamp_ns = f.timestamp_ns;
 	out.source = h_.camera->name();
 	st_.frame_ns = f.timestamp_ns;
 	after_ns_ = f.timestamp_ns + 1; // the next scan needs a newer frame
-	f = Frame{};                     // gives the buffer back before decoding
-	if (!s)
-		return s;
+	if (!f.data || f.width == 0 || f.height == 0 || f.stride < f.width * 3)
+		return {Error::BadInput, "camera: empty or malformed frame"};
 	st_.scans++;
-	return decode ? decode(out.frame, out) : Status::ok();
+	// Decoded from the held buffer, which goes back to the camera after.
+	const fringe_image view{f.data, f.width, f.height, f.stride,
+				f.format == PixelFormat::BGR888 ? uint32_t(FRINGE_FMT_BGR888) : uint32_t(FRINGE_FMT_RGB888)};
+	Status s = decode ? decode(view, out) : Status::ok();
+	if (out.frame.empty()) {
+		Status c = frame_to_bgr(f, out.frame);
+		if (s)
+			s = c;
+	}
+	return s;
 }
 
 Status ScanSession::scan(const DecodeFn &decode, ScanResult &out)

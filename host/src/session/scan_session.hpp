@@ -19,11 +19,16 @@
 
 #include "core/scan_result.hpp"
 #include "devices/head.hpp"
+#include "fringe/common.h"
 
 namespace fringe {
 
-// Decodes the captured frame (CV_8UC3 BGR, in out.frame) into out.
-using DecodeFn = std::function<Status(const cv::Mat &bgr, ScanResult &out)>;
+// Decodes the captured frame into out: frame views the camera's buffer
+// (RGB888 or BGR888, its stride), held only during the call. The function
+// may fill out.frame (CV_8UC3 BGR) on the way (the band pipeline copies
+// each band after decoding it); if it leaves it empty, the session copies
+// the frame there after the call.
+using DecodeFn = std::function<Status(const fringe_image &frame, ScanResult &out)>;
 
 struct ScanOptions {
 	RgbImage pattern;                 // the image to project (RGB888)

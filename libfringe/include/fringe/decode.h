@@ -113,11 +113,15 @@ enum fringe_px_flag {
  * fringe crossing 100 lines counts 100). fringe_decode_lines() adds to it and
  * never resets it, so counters summed over any split of the lines give the
  * frame's; give each thread its own. */
+#define FRINGE_WIDTH_BINS 64
 struct fringe_decode_stats {
 	uint64_t fringes;  /* fringes found (complete, partial and cut ones) */
 	uint64_t proven;   /* of them, with a proven order */
 	uint64_t anchored; /* of those, in a run of at least 2n consecutive fringes that follow the
 			      sequence; in a frame of another sequence almost none are */
+	uint64_t width_hist[FRINGE_WIDTH_BINS]; /* complete, modulated fringes by width (trough to
+						   trough): bin b counts widths in [b, b + 1) / 32 of the
+						   configured period, the last bin every wider one */
 };
 
 /* Output planes: each width * height elements, row-major in camera
@@ -191,6 +195,16 @@ FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const s
  * fringe_decode_lines() returns tells that). Lines must show at least 2n
  * complete fringes for a frame to pass. */
 FRINGE_API int fringe_decode_check(const struct fringe_decode_stats *stats);
+
+/* The fringe period the frame shows (camera px, 16.16): the median width of
+ * its complete fringes, from stats->width_hist (to about 1/32 of the
+ * configured period). A frame of another pattern, or one the calibration
+ * does not fit, shows another period than dec->cfg.period_q16; heights
+ * within a scanner's range change it by a few per cent. Returns 0, or
+ * FRINGE_ERR_NOFRINGE when the frame has fewer complete fringes than lines
+ * (too few to tell), FRINGE_ERR_INVAL for a NULL pointer. */
+FRINGE_API int fringe_decode_period(const struct fringe_decoder *dec, const struct fringe_decode_stats *stats,
+				    uint32_t *period_q16);
 
 /* Lines on each side that fringe_decode_check_orders() reads. */
 #define FRINGE_ORDER_CHECK_RADIUS 6
