@@ -20,10 +20,17 @@ int ms_left(Clock::time_point deadline)
 
 } // namespace
 
-Status frame_to_bgr(const Frame &f, cv::Mat &bgr)
+static Status check_frame_view(const Frame &f)
 {
 	if (!f.data || f.width == 0 || f.height == 0 || f.stride < f.width * 3)
 		return {Error::BadInput, "camera: empty or malformed frame"};
+	return Status::ok();
+}
+
+Status frame_to_bgr(const Frame &f, cv::Mat &bgr)
+{
+	if (Status s = check_frame_view(f); !s)
+		return s;
 	cv::Mat view(int(f.height), int(f.width), CV_8UC3, const_cast<uint8_t *>(f.data), f.stride);
 	if (f.format == PixelFormat::BGR888)
 		view.copyTo(bgr);
@@ -186,8 +193,8 @@ Status ScanSession::capture(const DecodeFn &decode, ScanResult &out)
 	out.source = h_.camera->name();
 	st_.frame_ns = f.timestamp_ns;
 	after_ns_ = f.timestamp_ns + 1; // the next scan needs a newer frame
-	if (!f.data || f.width == 0 || f.height == 0 || f.stride < f.width * 3)
-		return {Error::BadInput, "camera: empty or malformed frame"};
+	if (Status s = check_frame_view(f); !s)
+		return s;
 	st_.scans++;
 	// Decoded from the held buffer, which goes back to the camera after.
 	const fringe_image view{f.data, f.width, f.height, f.stride,
