@@ -50,23 +50,37 @@ Status measure_fringes(const DecodeResult &dec, CodingAxis &axis, double &period
 
 // One line: n pixels of BGR (stride apart in the source), out likewise.
 static void colour_line(const cv::Vec3b *const *px, cv::Vec3b *const *out, int n, int half,
-			const ColourOptions &opt, std::vector<uint8_t> &v, std::vector<int> &peaks)
+			const ColourOptions &opt, std::vector<uint8_t> &v, std::vector<int> &peaks,
+			std::vector<int> &queue)
 {
 	v.resize(static_cast<size_t>(n));
 	for (int i = 0; i < n; i++)
 		v[i] = std::max({(*px[i])[0], (*px[i])[1], (*px[i])[2]});
-	// Fringe peaks (on a plateau, the first pixel of it).
+	// Fringe peaks (on a plateau, the first pixel of it): i is the first
+	// maximum of V over [i - half, i + half] (clipped to the line) and
+	// stands prominence above its minimum. The window's maximum and minimum
+	// slide with i: queues of pixel indices, the maximum's with V not
+	// increasing (so its front is the window's first maximum), the
+	// minimum's with V increasing; each pixel enters and leaves once.
 	peaks.clear();
+	queue.resize(2 * static_cast<size_t>(n));
+	int *qmax = queue.data(), *qmin = queue.data() + n;
+	int hmax = 0, tmax = 0, hmin = 0, tmin = 0, next = 0;
 	for (int i = 0; i < n; i++) {
-		int lo = std::max(0, i - half), hi = std::min(n - 1, i + half);
-		uint8_t mn = 255;
-		bool peak = true;
-		for (int j = lo; j <= hi && peak; j++) {
-			if (v[j] > v[i] || (v[j] == v[i] && j < i))
-				peak = false;
-			mn = std::min(mn, v[j]);
+		const int lo = std::max(0, i - half), hi = std::min(n - 1, i + half);
+		for (; next <= hi; next++) {
+			while (tmax > hmax && v[qmax[tmax - 1]] < v[next])
+				tmax--;
+			qmax[tmax++] = next;
+			while (tmin > hmin && v[qmin[tmin - 1]] >= v[next])
+				tmin--;
+			qmin[tmin++] = next;
 		}
-		if (peak && v[i] >= mn + opt.prominence)
+		while (qmax[hmax] < lo)
+			hmax++;
+		while (qmin[hmin] < lo)
+			hmin++;
+		if (qmax[hmax] == i && v[i] >= v[qmin[hmin]] + opt.prominence)
 			peaks.push_back(i);
 	}
 	for (int c = 0; c < 3; c++) {
@@ -107,14 +121,14 @@ static void colour_lines(const cv::Mat &frame, bool rows, int half, const Colour
 	std::vector<const cv::Vec3b *> px(static_cast<size_t>(n));
 	std::vector<cv::Vec3b *> out(static_cast<size_t>(n));
 	std::vector<uint8_t> v;
-	std::vector<int> peaks;
+	std::vector<int> peaks, queue;
 	for (int l = l0; l < l1; l++) {
 		for (int i = 0; i < n; i++) {
 			int x = rows ? i : l, y = rows ? l : i;
 			px[i] = &frame.at<cv::Vec3b>(y, x);
 			out[i] = &colour.at<cv::Vec3b>(y, x);
 		}
-		colour_line(px.data(), out.data(), n, half, opt, v, peaks);
+		colour_line(px.data(), out.data(), n, half, opt, v, peaks, queue);
 	}
 }
 
