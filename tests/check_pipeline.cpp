@@ -111,34 +111,48 @@ START_TEST(decoder_shared_between_threads)
 }
 END_TEST
 
+// _i: 0 vertical fringes (bands of lines are bands of rows), 1 the frame
+// transposed, horizontal fringes (the rows' work after all lines).
 START_TEST(pipeline_matches_the_steps)
 {
 	Fixture fx;
+	const bool across = _i == 1;
+	cv::Mat rgb(int(H), int(W), CV_8UC3, fx.f.data, fx.f.stride), rgb_t;
+	fringe_image view = fx.view();
+	fringe_decode_config cfg = fx.cfg;
+	if (across) {
+		cv::transpose(rgb, rgb_t);
+		rgb = rgb_t;
+		view = fringe_image{rgb.data, uint32_t(rgb.cols), uint32_t(rgb.rows), uint32_t(rgb.step[0]), FRINGE_FMT_RGB888};
+		cfg.orientation = FRINGE_HORIZONTAL;
+		cfg.width = H;
+		cfg.height = W;
+	}
 	calib::Calibration cal;
-	ck_assert(synth_calibration(fx.cfg, fx.view(), cal).is_ok());
+	ck_assert(synth_calibration(cfg, view, cal).is_ok());
+	cal.pattern.orientation = cfg.orientation;
 	// the steps one after another, on the BGR copy
 	Decoder ref_dec;
-	ck_assert(ref_dec.init(fx.cfg, 1).is_ok());
+	ck_assert(ref_dec.init(cfg, 1).is_ok());
 	ScanResult want;
-	cv::Mat rgb(int(H), int(W), CV_8UC3, fx.f.data, fx.f.stride);
 	cv::cvtColor(rgb, want.frame, cv::COLOR_RGB2BGR);
 	ck_assert(ref_dec.decode(want.frame, want.decode).is_ok());
 	ck_assert(calib::check_frame(cal, want).is_ok());
 	ck_assert(calib::apply(cal, want).is_ok());
 	ColourOptions co;
-	co.axis = CodingAxis::Rows;
+	co.axis = across ? CodingAxis::Columns : CodingAxis::Rows;
 	co.period_px = cal.period_q16 / 65536.0;
 	ck_assert(estimate_colour(want.frame, want.decode, co, want.colour).is_ok());
 	PipelineOptions opt;
 	opt.colour = true;
 	for (unsigned threads : {1u, 2u, 5u}) {
 		Decoder dec;
-		ck_assert(dec.init(fx.cfg, threads).is_ok());
+		ck_assert(dec.init(cfg, threads).is_ok());
 		for (int from_copy = 0; from_copy < 2; from_copy++) {
 			ScanResult r;
 			if (from_copy)
 				r.frame = want.frame.clone();
-			ck_assert(process_frame(cal, dec, from_copy ? bgr_view(r.frame) : fx.view(), r, opt).is_ok());
+			ck_assert(process_frame(cal, dec, from_copy ? bgr_view(r.frame) : view, r, opt).is_ok());
 			ck_assert(r.applied);
 			ck_assert(check_and_apply(cal, r).is_ok());
 			ck_assert_int_gt(r.applied_valid, long(W) * H / 2);
@@ -187,7 +201,7 @@ int main(void)
 	tcase_set_timeout(tc, 30);
 	tcase_add_test(tc, pool_runs_every_part_once);
 	tcase_add_test(tc, decoder_shared_between_threads);
-	tcase_add_test(tc, pipeline_matches_the_steps);
+	tcase_add_loop_test(tc, pipeline_matches_the_steps, 0, 2);
 	tcase_add_test(tc, decoder_measures_the_period);
 	suite_add_tcase(su, tc);
 	SRunner *sr = srunner_create(su);

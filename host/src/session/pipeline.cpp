@@ -40,7 +40,7 @@ Status process_frame(const calib::Calibration &cal, const Decoder &dec, const fr
 	// fringes) it needs whole columns, so after the bands.
 	const double period = opt.colour_opt.period_px > 0 ? opt.colour_opt.period_px : cal.period_q16 / 65536.0;
 	const bool colour = opt.colour && !dec.state().colour.on && period >= 2 && period < 4096;
-	const bool colour_rows = cal.pattern.orientation != FRINGE_HORIZONTAL;
+	const bool colour_rows = dec.state().cfg.orientation != FRINGE_HORIZONTAL;
 	if (colour)
 		r.colour.create(int(frame.height), int(frame.width), CV_8UC3);
 	std::vector<calib::ApplyCounts> counts(dec.threads());
