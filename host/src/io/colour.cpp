@@ -48,6 +48,17 @@ Status measure_fringes(const DecodeResult &dec, CodingAxis &axis, double &period
 	return Status::ok();
 }
 
+// std::lround of a DN in [0, 255] (a + (b - a) t with t in [0, 1] is never
+// below min(a, b), rounding being monotonic), without the library call: the
+// fraction x - trunc(x) is exact, and a half rounds up.
+static inline uint8_t round_dn(double x)
+{
+	if (!(x >= 0 && x < 256))
+		return static_cast<uint8_t>(std::lround(x));
+	const int r = static_cast<int>(x);
+	return static_cast<uint8_t>(x - r >= 0.5 ? r + 1 : r);
+}
+
 // One line: n pixels of BGR (stride apart in the source), out likewise.
 static void colour_line(const cv::Vec3b *const *px, cv::Vec3b *const *out, int n, int half,
 			const ColourOptions &opt, std::vector<uint8_t> &v, std::vector<int> &peaks,
@@ -104,7 +115,7 @@ static void colour_line(const cv::Vec3b *const *px, cv::Vec3b *const *out, int n
 				a = b;
 			for (int k = from; k <= to; k++) {
 				double t = to > from ? static_cast<double>(k - from) / (to - from) : 0.0;
-				(*out[k])[c] = static_cast<uint8_t>(std::lround(a + (b - a) * t));
+				(*out[k])[c] = round_dn(a + (b - a) * t);
 			}
 			prev = i;
 			if (i < 0)
