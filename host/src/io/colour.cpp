@@ -48,25 +48,50 @@ Status measure_fringes(const DecodeResult &dec, CodingAxis &axis, double &period
 	return Status::ok();
 }
 
+// std::lround of a DN in [0, 255] (a + (b - a) t with t in [0, 1] is never
+// below min(a, b), rounding being monotonic), without the library call: the
+// fraction x - trunc(x) is exact, and a half rounds up.
+static inline uint8_t round_dn(double x)
+{
+	if (!(x >= 0 && x < 256))
+		return static_cast<uint8_t>(std::lround(x));
+	const int r = static_cast<int>(x);
+	return static_cast<uint8_t>(x - r >= 0.5 ? r + 1 : r);
+}
+
 // One line: n pixels of BGR (stride apart in the source), out likewise.
 static void colour_line(const cv::Vec3b *const *px, cv::Vec3b *const *out, int n, int half,
-			const ColourOptions &opt, std::vector<uint8_t> &v, std::vector<int> &peaks)
+			const ColourOptions &opt, std::vector<uint8_t> &v, std::vector<int> &peaks,
+			std::vector<int> &queue)
 {
 	v.resize(static_cast<size_t>(n));
 	for (int i = 0; i < n; i++)
 		v[i] = std::max({(*px[i])[0], (*px[i])[1], (*px[i])[2]});
-	// Fringe peaks (on a plateau, the first pixel of it).
+	// Fringe peaks (on a plateau, the first pixel of it): i is the first
+	// maximum of V over [i - half, i + half] (clipped to the line) and
+	// stands prominence above its minimum. The window's maximum and minimum
+	// slide with i: queues of pixel indices, the maximum's with V not
+	// increasing (so its front is the window's first maximum), the
+	// minimum's with V increasing; each pixel enters and leaves once.
 	peaks.clear();
+	queue.resize(2 * static_cast<size_t>(n));
+	int *qmax = queue.data(), *qmin = queue.data() + n;
+	int hmax = 0, tmax = 0, hmin = 0, tmin = 0, next = 0;
 	for (int i = 0; i < n; i++) {
-		int lo = std::max(0, i - half), hi = std::min(n - 1, i + half);
-		uint8_t mn = 255;
-		bool peak = true;
-		for (int j = lo; j <= hi && peak; j++) {
-			if (v[j] > v[i] || (v[j] == v[i] && j < i))
-				peak = false;
-			mn = std::min(mn, v[j]);
+		const int lo = std::max(0, i - half), hi = std::min(n - 1, i + half);
+		for (; next <= hi; next++) {
+			while (tmax > hmax && v[qmax[tmax - 1]] < v[next])
+				tmax--;
+			qmax[tmax++] = next;
+			while (tmin > hmin && v[qmin[tmin - 1]] >= v[next])
+				tmin--;
+			qmin[tmin++] = next;
 		}
-		if (peak && v[i] >= mn + opt.prominence)
+		while (qmax[hmax] < lo)
+			hmax++;
+		while (qmin[hmin] < lo)
+			hmin++;
+		if (qmax[hmax] == i && v[i] >= v[qmin[hmin]] + opt.prominence)
 			peaks.push_back(i);
 	}
 	for (int c = 0; c < 3; c++) {
@@ -90,7 +115,7 @@ static void colour_line(const cv::Vec3b *const *px, cv::Vec3b *const *out, int n
 				a = b;
 			for (int k = from; k <= to; k++) {
 				double t = to > from ? static_cast<double>(k - from) / (to - from) : 0.0;
-				(*out[k])[c] = static_cast<uint8_t>(std::lround(a + (b - a) * t));
+				(*out[k])[c] = round_dn(a + (b - a) * t);
 			}
 			prev = i;
 			if (i < 0)
@@ -98,6 +123,27 @@ static void colour_line(const cv::Vec3b *const *px, cv::Vec3b *const *out, int n
 		}
 	}
 }
+
+// Lines [l0, l1) along the coding axis (rows: camera rows) into colour.
+static void colour_lines(const cv::Mat &frame, bool rows, int half, const ColourOptions &opt, int l0, int l1,
+			 cv::Mat &colour)
+{
+	const int n = rows ? frame.cols : frame.rows;
+	std::vector<const cv::Vec3b *> px(static_cast<size_t>(n));
+	std::vector<cv::Vec3b *> out(static_cast<size_t>(n));
+	std::vector<uint8_t> v;
+	std::vector<int> peaks, queue;
+	for (int l = l0; l < l1; l++) {
+		for (int i = 0; i < n; i++) {
+			int x = rows ? i : l, y = rows ? l : i;
+			px[i] = &frame.at<cv::Vec3b>(y, x);
+			out[i] = &colour.at<cv::Vec3b>(y, x);
+		}
+		colour_line(px.data(), out.data(), n, half, opt, v, peaks, queue);
+	}
+}
+
+static int half_period(double period) { return std::max(1, static_cast<int>(std::lround(period / 2))); }
 
 Status estimate_colour(const cv::Mat &frame, const DecodeResult &dec, const ColourOptions &opt,
 		       cv::Mat &colour)
@@ -119,23 +165,16 @@ Status estimate_colour(const cv::Mat &frame, const DecodeResult &dec, const Colo
 	}
 	if (!(period >= 2 && period < 4096))
 		return {Error::BadInput, "colour: absurd fringe period " + show(period) + " px"};
-	const int half = std::max(1, static_cast<int>(std::lround(period / 2)));
 	colour.create(frame.size(), CV_8UC3);
 	const bool rows = axis == CodingAxis::Rows;
-	const int lines = rows ? frame.rows : frame.cols, n = rows ? frame.cols : frame.rows;
-	std::vector<const cv::Vec3b *> px(static_cast<size_t>(n));
-	std::vector<cv::Vec3b *> out(static_cast<size_t>(n));
-	std::vector<uint8_t> v;
-	std::vector<int> peaks;
-	for (int l = 0; l < lines; l++) {
-		for (int i = 0; i < n; i++) {
-			int x = rows ? i : l, y = rows ? l : i;
-			px[i] = &frame.at<cv::Vec3b>(y, x);
-			out[i] = &colour.at<cv::Vec3b>(y, x);
-		}
-		colour_line(px.data(), out.data(), n, half, opt, v, peaks);
-	}
+	colour_lines(frame, rows, half_period(period), opt, 0, rows ? frame.rows : frame.cols, colour);
 	return Status::ok();
+}
+
+void estimate_colour_rows(const cv::Mat &frame, double period_px, const ColourOptions &opt, int y0, int y1,
+			  cv::Mat &colour)
+{
+	colour_lines(frame, true, half_period(period_px), opt, y0, y1, colour);
 }
 
 } // namespace fringe
