@@ -112,3 +112,65 @@ FRINGE_API int32_t fringe_height_rows(const struct fringe_height_map *map, const
 	}
 	return valid;
 }
+
+FRINGE_API int32_t fringe_height_lean_rows(const struct fringe_height_map *map, const uint32_t *phase_q16,
+					   const uint8_t *flags, uint32_t orientation, uint32_t y0, uint32_t y1,
+					   struct fringe_lean_stats *st)
+{
+	const uint32_t G = FRINGE_LEAN_GAP;
+	const bool across_rows = orientation != FRINGE_HORIZONTAL; /* vertical fringes run down the columns */
+	uint32_t x, y, xn, yn;
+	size_t step;
+	int32_t pairs = 0;
+
+	if (!map || !map->px || !phase_q16 || !st || y0 > y1 || y1 > map->height || map->width == 0)
+		return FRINGE_ERR_INVAL;
+	step = across_rows ? (size_t)G * map->width : G;
+	yn = across_rows ? (map->height > G ? map->height - G : 0u) : map->height; /* pairs start below yn */
+	xn = across_rows ? map->width : (map->width > G ? map->width - G : 0u);
+	for (y = y0; y < y1 && y < yn; y++) {
+		for (x = 0; x < xn; x++) {
+			size_t i = (size_t)y * map->width + x, j = i + step;
+			uint32_t p0 = phase_q16[i], p1 = phase_q16[j];
+			uint32_t r0 = map->px[i].ref_phase_q16, r1 = map->px[j].ref_phase_q16;
+			int32_t d, dr, num, den, q;
+
+			if ((flags && (!(flags[i] & FRINGE_PX_VALID) || !(flags[j] & FRINGE_PX_VALID))) ||
+			    p0 == FRINGE_PHASE_INVALID || p1 == FRINGE_PHASE_INVALID || r0 == FRINGE_PHASE_INVALID ||
+			    r1 == FRINGE_PHASE_INVALID)
+				continue;
+			d = (int32_t)(p1 - p0); /* phases are below 2^31: the difference fits */
+			dr = (int32_t)(r1 - r0);
+			if (d <= -16384 || d >= 16384 || dr <= -16384 || dr >= 16384)
+				continue; /* a depth edge between them, or no fringe lean at all */
+			st->pairs++;
+			pairs++;
+			if (dr > -FRINGE_LEAN_MIN_Q16 && dr < FRINGE_LEAN_MIN_Q16)
+				continue;
+			st->leaning++;
+			num = dr < 0 ? -d * 8 : d * 8; /* |num| < 2^17 */
+			den = dr < 0 ? -dr : dr;
+			q = num >= 0 ? num / den : -((-num + den - 1) / den); /* floor(8 D / D_ref) */
+			q += FRINGE_LEAN_BINS / 2;
+			st->bin[q < 0 ? 0 : q >= FRINGE_LEAN_BINS ? FRINGE_LEAN_BINS - 1 : q]++;
+		}
+	}
+	return pairs;
+}
+
+FRINGE_API int fringe_height_check_lean(const struct fringe_lean_stats *st, int32_t *ratio_q8)
+{
+	uint64_t seen = 0;
+	int32_t b = 0;
+
+	if (ratio_q8)
+		*ratio_q8 = FRINGE_LEAN_UNKNOWN;
+	if (!st || st->leaning < FRINGE_LEAN_MIN_PAIRS || st->leaning * 4 < st->pairs)
+		return 0;
+	while (b < FRINGE_LEAN_BINS - 1 && (seen + st->bin[b]) * 2 < st->leaning)
+		seen += st->bin[b++];
+	/* bin b holds the median: its centre, (b - 16 + 1/2) / 8, in 8.8 */
+	if (ratio_q8)
+		*ratio_q8 = (b - FRINGE_LEAN_BINS / 2) * 32 + 16;
+	return b - FRINGE_LEAN_BINS / 2 < 4 ? FRINGE_ERR_MISMATCH : 0; /* median below 4/8 */
+}

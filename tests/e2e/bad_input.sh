@@ -27,7 +27,7 @@ include: $ROOT/platform/sim/scenes/rig.yaml
 camera: { width: 128, height: 32, fx: 2000, cx: 63.5, cy: 15.5, look_at: [8, 66, 0] }
 YAML
 sed 's/width: 128, height: 32, fx: 2000, cx: 63.5, cy: 15.5/width: 96, height: 24, fx: 1500, cx: 47.5, cy: 11.5/' small_rig.yaml > other_rig.yaml
-for s in plane_0 plane_10 plane_20 cuboid_beam; do
+for s in plane_0 plane_10 plane_20 cuboid_beam tilted_plane; do
 	sed "s#^include: rig.yaml#include: $T/small_rig.yaml#" "$ROOT/platform/sim/scenes/$s.yaml" > $s.yaml
 	sed "s#^include: rig.yaml#include: $T/other_rig.yaml#" "$ROOT/platform/sim/scenes/$s.yaml" > other_$s.yaml
 done
@@ -44,6 +44,7 @@ printf '%%YAML:1.0\n---\ninclude: %s/cuboid_beam.yaml\nradiometry: { gain: 12 }\
 "$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern pat/pattern.png --out good || die "sim"
 "$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern pat12/pattern.png --out other12 || die "sim 12"
 "$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern patk4/pattern.png --out otherk4 || die "sim k4"
+"$FRINGE" sim --quiet --scene tilted_plane.yaml --pattern pat/pattern.png --out tilted || die "sim tilted"
 "$FRINGE" sim --quiet --scene saturated.yaml --pattern pat/pattern.png --out sat || die "sim saturated"
 "$FRINGE" sim --quiet --scene "$ROOT/platform/sim/scenes/cuboid_beam.yaml" --pattern pat/pattern.png \
 	--crop 0,0,256,64 --out bigger || die "sim bigger"
@@ -108,6 +109,9 @@ big = im.resize((round(w * 1.05), round(h * 1.05)), Image.BICUBIC)
 big.crop(((big.size[0] - w) // 2, (big.size[1] - h) // 2, (big.size[0] - w) // 2 + w, (big.size[1] - h) // 2 + h)).save('scaled5.png')
 im.rotate(90, expand=True).resize((w, h), Image.BICUBIC).save('rotated90.png')
 Image.open('pat/pattern.png').convert('RGB').resize((w, h), Image.BICUBIC).save('pattern_as_frame.png')
+# (on this narrow camera, resized whole its fringes are 2 px apart; cut to the
+# camera's fringe spacing, 10.8 px, it decodes)
+Image.open('pat/pattern.png').convert('RGB').crop((417, 300, 607, 340)).resize((w, h), Image.BICUBIC).save('pattern_cut.png')
 PYEOF
 "$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern mirrored_pattern.png --out mirrored || die "sim mirrored"
 head -c 2000 good.png > truncated.png
@@ -199,10 +203,16 @@ row mirrored-pattern          5 "colour sequence"  "$(D mirr)" -- dec mirr mirro
 row rotated-90                5 "no pixel"         "$(D rot)" -- dec rot rotated90.png
 row outside-volume            5 "measurement volume" "$(D vol)" -- "$FRINGE" decode --calib cal_thin.yaml \
 	--out "$(D vol)" good.png
-# Not caught yet: each decodes into heights inside the volume.
-row gap:flipped-top-bottom    5 ""                 "$(D flip)" -- dec flip flipped.png
+row flipped-top-bottom        5 "flipped top to bottom" "$(D flip)" -- dec flip flipped.png
+row pattern-as-frame          5 ""                 "$(D paf)" -- dec paf pattern_as_frame.png
+row pattern-as-frame-spaced   5 "pattern image itself" "$(D pac)" -- dec pac pattern_cut.png
+# A genuine frame whose fringes are 10 % wider than calibrated (today's
+# period check refused it as another pattern).
+row tilted-plane-35-degrees   0 ""                 "$(D tilt)" -- dec tilt tilted/frame.png
+# Not caught: scaled by 5 % about the middle, a frame is the phase of the
+# scene on a plane tilted by about 8 degrees about the middle column; only
+# second-order cues (a few per cent of the lean's change) tell them apart.
 row gap:scaled-5-percent      5 ""                 "$(D sc5)" -- dec sc5 scaled5.png
-row gap:pattern-as-frame      5 ""                 "$(D paf)" -- dec paf pattern_as_frame.png
 row keep-going-mixed          4 "1 of 2"           "-" -- dec mixed --keep-going good.png empty.png
 row simd-unknown-path         2 "expected auto, c" "$(D simd0)" -- env FRINGE_SIMD=sse9 "$FRINGE" decode \
 	--calib cal.yaml --out "$(D simd0)" good.png

@@ -205,44 +205,84 @@ Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &pro
 	return fringe::render_pattern(pat, profile.empty() ? nullptr : profile.data(), out);
 }
 
-// A frame of another pattern (another period, same De Bruijn sequence)
-// decodes "successfully" into wrong heights. Its fringes are wider or
-// narrower than the calibration's: the median spacing over every 8th line
-// must lie within kPeriodTolerance of the calibrated camera-side period.
-// Heights within a scanner's range change the period by a few per cent (the
-// shipped scenes: -5 % .. +1 %), another pattern by far more.
-constexpr double kPeriodTolerance = 0.15;
-
-static Status check_period(const Calibration &cal, const ScanResult &r)
+// The camera-side fringe spacing of a frame against the calibration's, as
+// seen - 1 (0.25: 25 % wider), from the median trough spacing over every 8th
+// line; NaN when too few fringes show. Not a verdict by itself: a plane
+// tilted by 35 degrees changes it by -27 .. +17 %, heights within a
+// scanner's range by a few per cent (the shipped scenes: -5 % .. +1 %); it
+// names the likely cause when the heights do not fit the head.
+static double period_change(const Calibration &cal, const ScanResult &r)
 {
 	const cv::Mat &f = r.frame;
 	if (f.empty() || f.type() != CV_8UC3 || cal.period_q16 == 0 || cal.pattern.orientation != FRINGE_VERTICAL)
-		return Status::ok();
+		return kNaN;
 	const int step = f.rows >= 64 ? 8 : 1;
 	fringe_image img{f.data, uint32_t(f.cols), uint32_t(f.rows / step), uint32_t(f.step * step),
 			 FRINGE_FMT_BGR888};
 	std::vector<uint64_t> work(fringe_estimate_period_workspace_size(img.width) / 8 + 1);
 	uint32_t p = 0;
 	if (fringe_estimate_period(&img, FRINGE_VERTICAL, work.data(), work.size() * 8, &p) != 0)
-		return Status::ok(); // too few fringes to tell; the decode itself judges them
-	const double seen = p / 65536.0, want = cal.period_q16 / 65536.0;
-	if (std::fabs(seen / want - 1.0) <= kPeriodTolerance)
-		return Status::ok();
-	char m[240];
-	std::snprintf(m, sizeof m,
-		      ": fringes %.2f px apart, the calibration's pattern gives %.2f px (%+.0f %%): a frame of "
-		      "another pattern, or the wrong calibration; nothing written",
-		      seen, want, 100.0 * (seen / want - 1.0));
-	return {Error::NoFringes, (r.source.empty() ? std::string("frame") : r.source) + m};
+		return kNaN;
+	return double(p) / double(cal.period_q16) - 1.0;
 }
 
-Status check_frame(const Calibration &cal, const ScanResult &r)
+// Another pattern's fringes are wider or narrower than the calibration's by
+// more than this; with heights outside the volume, the message says so.
+constexpr double kPeriodTolerance = 0.15;
+
+Status check_frame(const Calibration &, const ScanResult &r)
 {
 	if (r.decode.valid == 0)
 		return {Error::NoFringes, (r.source.empty() ? std::string("frame") : r.source) +
 						  ": no pixel could be decoded (black, saturated, out of focus, or "
 						  "not lit by this calibration's pattern); nothing written"};
-	return check_period(cal, r);
+	return Status::ok();
+}
+
+// Whether the decoded frame fits the calibrated head (after the height
+// stage): few heights outside the volume (fringe_height_check) and the
+// fringes leaning as on the reference plane (fringe_height_check_lean).
+static Status check_fit(const Calibration &cal, const ScanResult &r, int32_t valid, const uint8_t *flags)
+{
+	const std::string src = r.source.empty() ? std::string("frame") : r.source;
+	const long out = static_cast<long>(cv::countNonZero((r.decode.flags & FRINGE_PX_RANGE) != 0));
+	if (fringe_height_check(uint64_t(valid), uint64_t(out)) == FRINGE_ERR_MISMATCH) {
+		const double dp = period_change(cal, r);
+		char m[480];
+		if (std::isfinite(dp) && std::fabs(dp) > kPeriodTolerance)
+			std::snprintf(m, sizeof m,
+				      ": %.0f %% of the decoded pixels give heights outside the calibration's measurement "
+				      "volume (%.1f .. %.1f mm) and the fringes are %+.0f %% wider than calibrated: a frame of "
+				      "another pattern, or the wrong calibration; nothing written",
+				      100.0 * double(out) / double(out + valid), cal.volume_mm[0], cal.volume_mm[1], 100.0 * dp);
+		else
+			std::snprintf(m, sizeof m,
+				      ": %.0f %% of the decoded pixels give heights outside the calibration's measurement "
+				      "volume (%.1f .. %.1f mm): a frame the calibration does not fit (scaled by another lens "
+				      "or camera distance, flipped, the pattern image itself, another head), or a scene "
+				      "outside the volume (calibrate with --volume); nothing written",
+				      100.0 * double(out) / double(out + valid), cal.volume_mm[0], cal.volume_mm[1]);
+		return {Error::NoFringes, src + m};
+	}
+	fringe_lean_stats lean{};
+	fringe_height_map map = cal.height_map();
+	if (fringe_height_lean_rows(&map, reinterpret_cast<const uint32_t *>(r.decode.phase.data), flags,
+				    cal.pattern.orientation, 0, cal.height, &lean) < 0)
+		return {Error::Internal, "fringe lean: invalid arguments"};
+	int32_t ratio = 0;
+	if (fringe_height_check_lean(&lean, &ratio) == FRINGE_ERR_MISMATCH) {
+		char m[400];
+		std::snprintf(m, sizeof m,
+			      ": the fringes lean %.2f times as much as on the reference plane (a frame of this head: "
+			      "about 1): %s; nothing written",
+			      ratio / 256.0,
+			      ratio < -64 ? "a frame flipped top to bottom (seen in a mirror, or the camera mounted the "
+					    "other way up)"
+					  : "not the camera's view of the pattern (the pattern image itself, a rotated or "
+					    "resampled frame, another head)");
+		return {Error::NoFringes, src + m};
+	}
+	return Status::ok();
 }
 
 Status apply(const Calibration &cal, ScanResult &res)
@@ -262,17 +302,9 @@ Status apply(const Calibration &cal, ScanResult &res)
 	if (n < 0)
 		return {Error::Internal, std::string("height: ") + fringe_strerror(n)};
 	if (flags) {
-		const long out = static_cast<long>(cv::countNonZero((res.decode.flags & FRINGE_PX_RANGE) != 0));
-		if (fringe_height_check(uint64_t(n), uint64_t(out)) == FRINGE_ERR_MISMATCH) {
-			char m[400];
-			std::snprintf(m, sizeof m,
-				      "%.0f %% of the decoded pixels give heights outside the calibration's measurement "
-				      "volume (%.1f .. %.1f mm): a frame the calibration does not fit (scaled by another lens "
-				      "or camera distance, flipped, the pattern image itself, another head), or a scene "
-				      "outside the volume (calibrate with --volume); nothing written",
-				      100.0 * double(out) / double(out + n), cal.volume_mm[0], cal.volume_mm[1]);
-			return {Error::NoFringes, m};
-		}
+		Status fit = check_fit(cal, res, n, flags);
+		if (!fit)
+			return fit;
 	}
 	res.projector_period_px = cal.pattern.period_q16 / 65536.0;
 	res.height_mm.create(h, w, CV_32FC1);

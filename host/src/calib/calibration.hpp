@@ -108,8 +108,8 @@ Status make_decoder(const Calibration &cal, Decoder &dec, unsigned threads = 0);
 // The projector image for a pattern and an optional profile (empty = ideal).
 Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &profile, RgbImage &out);
 
-// Whether result, decoded with cal, is a frame of cal's pattern: some pixel
-// decoded, and the fringes spaced as calibrated. Error::NoFringes if not.
+// Whether result, decoded with cal, has a pixel decoded. Error::NoFringes
+// if not. (Whether it fits the head is judged by apply(), from the heights.)
 Status check_frame(const Calibration &cal, const ScanResult &result);
 
 // Fills result.height_mm (CV_32FC1, NaN where invalid) and result.points
@@ -117,8 +117,10 @@ Status check_frame(const Calibration &cal, const ScanResult &result);
 // result.decode; updates result.decode.flags (FRINGE_PX_RANGE: off the model
 // or outside the measurement volume). Only pixels still flagged
 // FRINGE_PX_VALID get a height or a point. Error::NoFringes (nothing filled)
-// when the frame does not fit the calibrated head (fringe_height_check: too
-// many pixels outside the volume).
+// when the frame does not fit the calibrated head: too many pixels outside
+// the volume (fringe_height_check; with fringes spaced unlike the
+// calibration's, named another pattern), or fringes that do not lean as on
+// the reference plane (fringe_height_check_lean: flipped, the pattern image).
 Status apply(const Calibration &cal, ScanResult &result);
 
 // The file.
