@@ -88,6 +88,7 @@ ScanResult synthetic(int W, int H, bool horizontal = false, bool stages = true)
 	r.decode.phase.create(H, W, CV_32SC1);
 	r.decode.flags.create(H, W, CV_8UC1);
 	r.decode.quality.create(H, W, CV_8UC1);
+	r.decode.confidence.create(H, W, CV_8UC1);
 	if (stages) {
 		r.decode.code.create(H, W, CV_8UC1);
 		r.decode.norm.create(H, W, CV_16UC1);
@@ -126,6 +127,7 @@ ScanResult synthetic(int W, int H, bool horizontal = false, bool stages = true)
 				      : static_cast<int32_t>(FRINGE_PHASE_INVALID);
 			r.decode.flags.at<uint8_t>(y, x) = valid ? FRINGE_PX_VALID : FRINGE_PX_DARK;
 			r.decode.quality.at<uint8_t>(y, x) = static_cast<uint8_t>(100 + (x % 50));
+			r.decode.confidence.at<uint8_t>(y, x) = valid ? static_cast<uint8_t>(1 + (x * 5 + y) % 255) : 0;
 			r.decode.valid += valid;
 			if (stages) {
 				r.decode.code.at<uint8_t>(y, x) = static_cast<uint8_t>(code);
@@ -203,7 +205,8 @@ std::string independent_read(const std::string &ply)
 
 struct Vertex {
 	float x, y, z;
-	int r = -1, g = -1, b = -1, q = -1;
+	int r = -1, g = -1, b = -1;
+	float q = -1; // quality, 0..1
 };
 
 std::vector<Vertex> parse_dump(const std::string &dump, std::string &props)
@@ -237,7 +240,7 @@ std::vector<Vertex> parse_dump(const std::string &dump, std::string &props)
 				else if (names[j] == "blue")
 					v[i].b = k;
 				else if (names[j] == "quality")
-					v[i].q = k;
+					v[i].q = std::strtof(t.c_str(), nullptr);
 			}
 		}
 	}
@@ -275,9 +278,10 @@ void expect_vertices(const std::vector<Vertex> &v, const ScanResult &r, const cv
 				ck_assert_int_eq(q.r, -1);
 			}
 			if (quality)
-				ck_assert_int_eq(q.q, ok ? r.decode.quality.at<uint8_t>(y, x) : 0);
+				ck_assert_msg(q.q == (ok ? r.decode.quality.at<uint8_t>(y, x) / 255.0f : 0.0f),
+					      "quality of vertex %zu: %g", i - 1, q.q); // the plane / 255
 			else
-				ck_assert_int_eq(q.q, -1);
+				ck_assert(q.q == -1.0f);
 		}
 	ck_assert_uint_eq(i, v.size());
 }
@@ -815,14 +819,14 @@ START_TEST(write_outputs_full_set)
 	// By name, then the manifest written last.
 	const char *names[] = {"cloud.ply", "height.png", "height.tiff", "mask.png", "mesh.ply", "mesh.stl", "preview.png",
 			       "profile_line_0_0_95_63.csv", "profile_line_0_0_95_63.png", "profile_row10.csv",
-			       "profile_row10.png", "report.png", "summary.json"};
-	ck_assert_uint_eq(written.size(), 13);
-	for (size_t i = 0; i < 13; i++) {
+			       "profile_row10.png", "quality.tiff", "report.png", "summary.json"};
+	ck_assert_uint_eq(written.size(), 14);
+	for (size_t i = 0; i < 14; i++) {
 		const std::string want = d + "/" + names[i];
 		ck_assert_str_eq(written[i].c_str(), want.c_str());
 		ck_assert(exists(written[i]));
 	}
-	ck_assert_uint_eq(list_dir(d).size(), 13); // no temporary files left
+	ck_assert_uint_eq(list_dir(d).size(), 14); // no temporary files left
 	ck_assert_uint_eq(list_dir(d + "/..").size(), 1); // nor beside the folder
 	const std::string man = slurp(d + "/summary.json");
 	ck_assert_msg(man.find("\"format\":\"fringe-result\"") == 1 && man.find("\"frame\":\"synthetic\"") != std::string::npos &&
@@ -834,6 +838,20 @@ START_TEST(write_outputs_full_set)
 	std::vector<Vertex> v = parse_dump(independent_read(d + "/cloud.ply"), props);
 	ck_assert_str_eq(props.c_str(), "properties x y z red green blue quality");
 	ck_assert_uint_eq(v.size(), sum.vertices);
+	// The cloud's quality and quality.tiff: the confidence / 255 where valid, NaN elsewhere.
+	cv::Mat qt = cv::imread(d + "/quality.tiff", cv::IMREAD_UNCHANGED);
+	ck_assert(qt.type() == CV_32FC1 && qt.size() == r.height_mm.size());
+	size_t vi = 0;
+	for (int y = 0; y < qt.rows; y++)
+		for (int x = 0; x < qt.cols; x++) {
+			float hq = qt.at<float>(y, x);
+			if (!std::isfinite(r.height_mm.at<float>(y, x))) {
+				ck_assert(std::isnan(hq));
+				continue;
+			}
+			ck_assert(hq == r.decode.confidence.at<uint8_t>(y, x) / 255.0f);
+			ck_assert(v[vi++].q == hq);
+		}
 	cv::Mat img = cv::imread(d + "/preview.png");
 	ck_assert(!img.empty());
 	// No height map: BadInput; nothing asked for but the cloud: works without.

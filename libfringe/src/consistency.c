@@ -15,14 +15,64 @@
  * each of its pixels, at most R - 1 agreeing and at least R + 1 disagreeing.
  *
  * It reads only the phase plane, which it never writes, and writes the flags
- * of its own lines only: run over any split of the lines (after every line
- * of the frame is decoded) it gives the same flags.
+ * (and the confidence) of its own lines only: run over any split of the
+ * lines (after every line of the frame is decoded) it gives the same output.
+ *
+ * The confidence of a pixel still valid is the weakest of what its order
+ * rests on, each scaled to 0..255: the share of its 2R neighbours that
+ * confirm it, its modulation against 4 * modulation_min, and the length of
+ * the stretch of its line it lies on (valid pixels whose phase runs on
+ * without a jump of half a fringe), against the 2n fringes of an anchored
+ * run. A wrong order that survived the check has few neighbours to confirm
+ * it or lies on a short stretch.
  */
 #include "internal.h"
 
 /* Positions per chunk: the counts live on the stack, the neighbour loops run
  * over contiguous positions (vectorised) for the default orientation. */
 #define CHUNK 256u
+
+static uint8_t share_u8(uint32_t x, uint32_t full)
+{
+	return (uint8_t)(x >= full ? 255u : x * 255u / full);
+}
+
+/* The confidence of one line, given the agreement share already written to
+ * conf for its valid pixels (0 elsewhere): the minimum with the modulation
+ * and the stretch lengths. */
+static void line_confidence(const struct fringe_decoder *dec, const uint32_t *phase, const uint8_t *flags,
+			    const uint8_t *mod, uint8_t *conf, size_t jstep)
+{
+	const uint32_t len = dec->line_len, mod_full = 4u * dec->cfg.modulation_min;
+	const uint32_t run_full = 2u * dec->cfg.pattern->n * 65536u; /* 2n fringes, 16.16 */
+	uint32_t a = 0, b, j;
+
+	while (a < len) {
+		if (!(flags[a * jstep] & FRINGE_PX_VALID)) {
+			conf[a * jstep] = 0;
+			a++;
+			continue;
+		}
+		for (b = a + 1; b < len && (flags[b * jstep] & FRINGE_PX_VALID) &&
+				phase[b * jstep] - phase[(b - 1) * jstep] + 32767u < 65535u;
+		     b++)
+			;
+		{
+			uint32_t p0 = phase[a * jstep], p1 = phase[(b - 1) * jstep]; /* the stretch's phase span */
+			uint8_t s = share_u8(p1 > p0 ? p1 - p0 : 0u, run_full);
+
+			for (j = a; j < b; j++) {
+				uint8_t c = conf[j * jstep];
+
+				if (mod && share_u8(mod[j * jstep], mod_full) < c)
+					c = share_u8(mod[j * jstep], mod_full);
+				c = s < c ? s : c;
+				conf[j * jstep] = c ? c : 1u; /* valid: at least 1 */
+			}
+		}
+		a = b;
+	}
+}
 
 FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, uint32_t line0, uint32_t line1,
 					      const struct fringe_decode_out *out)
@@ -89,8 +139,15 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 					*f = (uint8_t)((*f & ~FRINGE_PX_VALID) | FRINGE_PX_ORDER_2D);
 					dropped++;
 				}
+				if (out->confidence)
+					out->confidence[(size_t)line * lstep + (size_t)(c0 + j) * jstep] =
+						(*f & FRINGE_PX_VALID) ? share_u8(agree[j], 2u * R) : 0u;
 			}
 		}
+		if (out->confidence)
+			line_confidence(dec, phase + (size_t)line * lstep, flags + (size_t)line * lstep,
+					out->quality ? out->quality + (size_t)line * lstep : NULL,
+					out->confidence + (size_t)line * lstep, jstep);
 	}
 	return dropped;
 }

@@ -3,7 +3,7 @@
 reader) and prints what it read, for tests/check_outputs.cpp:
     vertices N
     properties x y z [red green blue] [quality]
-then one line per vertex, floats as %.9g of their float32 value (exact),
+then one line per vertex, floats (x y z quality) as %.9g of their float32 value (exact),
 integers as integers, NaN as nan.
 
 meshio 7.0's binary reader maps the PLY type uchar to numpy's signed int8
@@ -36,7 +36,7 @@ def main():
         row = []
         for j, c in enumerate(cols):
             v = c[i]
-            row.append("%.9g" % float(np.float32(v)) if j < 3 else "%d" % int(v))
+            row.append("%.9g" % float(np.float32(v)) if j < 3 or names[j] == "quality" else "%d" % int(v))
         out.write(" ".join(row) + "\n")
 
 

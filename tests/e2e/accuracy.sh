@@ -154,6 +154,29 @@ if [ "$scale" = 0.5 ]; then
 	# Without compensation the error is larger but still bounded (measured
 	# mean-abs 0.205 mm, gross 1.03 %); the compensated scan must be better.
 	check_le "uncompensated cuboid_beam mean-abs (mm)" "$(jget "$work/eval_plain.json" mean_abs_mm)" 0.27
+	# The quality plane orders pixels: on this frame (no compensation: the
+	# hardest here) the pixels whose order is wrong (decoded projector column
+	# off the true one by more than half a period) score lower than the rest.
+	"$fringe" decode --quiet --calib "$work/calib_plain.yaml" --out "$work/decode_quality" --outputs quality,phase \
+		"$rec"
+	$py - "$work/decode_quality" "$work/truth_cb" "$(sed -n 's/^period_px: *\([0-9.]*\).*/\1/p' "$work/pattern/pattern.yaml")" <<'PYEOF2' || bad "quality plane: see above"
+import sys
+import numpy as np
+from PIL import Image
+d, truth, period = sys.argv[1], sys.argv[2], float(sys.argv[3])
+q = np.array(Image.open(d + "/quality.tiff"), dtype=np.float64)
+pos = np.array(Image.open(d + "/phase.tiff"), dtype=np.float64)
+col = np.array(Image.open(truth + "/proj_col.tiff"), dtype=np.float64)
+ok = np.isfinite(pos) & np.isfinite(col)
+assert (np.isfinite(q) == np.isfinite(pos)).all(), "quality.tiff and phase.tiff disagree on validity"
+assert ((q[ok] > 0) & (q[ok] <= 1)).all(), "quality outside (0, 1]"
+wrong = ok & (np.abs(pos - col) > period / 2)
+right = ok & ~wrong
+print("accuracy:   quality: %d right-order pixels mean %.3f, %d wrong-order pixels mean %.3f"
+      % (right.sum(), q[right].mean(), wrong.sum(), q[wrong].mean() if wrong.any() else float("nan")))
+assert wrong.sum() >= 5, "too few wrong orders on this frame to compare (%d)" % wrong.sum()
+assert q[wrong].mean() < 0.8 * q[right].mean(), "wrong orders do not score lower"
+PYEOF2
 	ge "$(jget "$work/eval_plain.json" mean_abs_mm)" "$(jget "$work/cuboid_beam.json" accuracy.mean_abs_mm)" ||
 		bad "compensation made cuboid_beam worse"
 fi

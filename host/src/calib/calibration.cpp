@@ -322,6 +322,8 @@ Status apply(const Calibration &cal, ScanResult &res)
 				hp[u] = nanf;
 				pp[u] = cv::Vec3f(nanf, nanf, nanf);
 				ph[u] = FRINGE_PHASE_INVALID; // the phase plane agrees with the flags (outside the volume too)
+				if (!res.decode.confidence.empty())
+					res.decode.confidence.at<uint8_t>(v, u) = 0;
 				continue;
 			}
 			double hmm = um / 1000.0;

@@ -84,6 +84,12 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages) 
 	o.phase_q16 = reinterpret_cast<uint32_t *>(out.phase.data);
 	o.flags = out.flags.data;
 	o.quality = out.quality.data;
+	if (check_orders && c.mode == FRINGE_MODE_COLOUR) {
+		out.confidence.create(h, w, CV_8UC1);
+		o.confidence = out.confidence.data;
+	} else {
+		out.confidence.release();
+	}
 	if (stages) {
 		out.code.create(h, w, CV_8UC1);
 		out.norm.create(h, w, CV_16UC1);

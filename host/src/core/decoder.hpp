@@ -16,6 +16,7 @@ struct DecodeResult {
 	cv::Mat phase;    // CV_32SC1 holding uint32 absolute phase q16 (FRINGE_PHASE_INVALID where invalid)
 	cv::Mat flags;    // CV_8UC1, enum fringe_px_flag
 	cv::Mat quality;  // CV_8UC1, modulation U - L, DN
+	cv::Mat confidence; // CV_8UC1, 0 where invalid, 1..255: what the order rests on (with the 2-D check)
 	// Stage planes, filled only when asked for:
 	cv::Mat code;     // CV_8UC1 hue code
 	cv::Mat norm;     // CV_16UC1 normalised intensity, q15

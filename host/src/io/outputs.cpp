@@ -36,7 +36,8 @@ const char *output_options_help()
 	       "  height.tiff (float mm, NaN invalid), mask.png, cloud.ply, mesh.ply and mesh.stl (triangles\n"
 	       "  of the pixel grid, none across depth edges, vertex normals), preview.png,\n"
 	       "  profile_<name>.csv/.png, report.png, phase.tiff (float projector coding position, px,\n"
-	       "  NaN invalid), albedo.png (the surface colour, fringes removed)\n";
+	       "  NaN invalid), albedo.png (the surface colour, fringes removed), quality.tiff (with quality:\n"
+	       "  0..1, what each pixel's fringe order rests on; also the cloud's quality, NaN invalid)\n";
 }
 
 static bool parse_num(const std::string &t, double &v)
@@ -175,6 +176,24 @@ Status projector_position(const ScanResult &r, cv::Mat &out)
 	return Status::ok();
 }
 
+Status quality_image(const ScanResult &r, cv::Mat &out)
+{
+	const cv::Mat &c = r.decode.confidence;
+	if (c.empty() || c.type() != CV_8UC1 || c.size() != r.height_mm.size())
+		return {Error::BadInput, "outputs: quality asked for but the result has no confidence plane (colour mode, "
+					 "with the 2-D order check)"};
+	out.create(c.size(), CV_32FC1);
+	for (int v = 0; v < c.rows; v++) {
+		const uint8_t *q = c.ptr<uint8_t>(v);
+		const float *h = r.height_mm.ptr<float>(v);
+		float *o = out.ptr<float>(v);
+		for (int u = 0; u < c.cols; u++)
+			o[u] = q[u] && std::isfinite(h[u]) ? static_cast<float>(q[u] / 255.0)
+							    : std::numeric_limits<float>::quiet_NaN();
+	}
+	return Status::ok();
+}
+
 uint32_t frame_crc32(const cv::Mat &frame)
 {
 	uint32_t crc = 0;
@@ -230,7 +249,7 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 			if (opt.ply_normals)
 				normals = pixel_normals(mesh, r.points.cols, r.points.rows);
 		}
-		if (!(s = write_ply(rd.path("cloud.ply"), r.points, colour, r.decode.quality, opt.ply_opt, &sum.vertices,
+		if (!(s = write_ply(rd.path("cloud.ply"), r.points, colour, r.decode.confidence, opt.ply_opt, &sum.vertices,
 				    normals)))
 			return s;
 	}
@@ -256,6 +275,11 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 	if (opt.phase) {
 		cv::Mat pos;
 		if (!(s = projector_position(r, pos)) || !(s = write_image(rd.path("phase.tiff"), pos)))
+			return s;
+	}
+	if (opt.ply_opt.quality) {
+		cv::Mat q;
+		if (!(s = quality_image(r, q)) || !(s = write_image(rd.path("quality.tiff"), q)))
 			return s;
 	}
 	if (opt.report && !(s = write_report(rd.path("report.png"), r, opt.report_opt)))

@@ -11,6 +11,8 @@
 //   report.png            stage-by-stage report (report.hpp; needs a decode with stages)
 //   phase.tiff            32-bit float decoded projector coding position (projector px, the
 //                         column for vertical fringes), NaN where the height is not valid
+//   quality.tiff          32-bit float 0..1, what each valid pixel's fringe order rests on
+//                         (docs/FORMATS.md), NaN where the height is not valid; with quality
 //
 //   summary.json          the manifest, written last: frame name and CRC-32, every
 //                         file's name, size and CRC-32 (atomic_file.hpp ResultDir)
@@ -67,6 +69,9 @@ struct OutputOptions {
 // r.height_mm is not finite, or everywhere valid when r has no height map).
 // Error::BadInput without a phase plane or a projector period.
 Status projector_position(const ScanResult &r, cv::Mat &out);
+// The quality plane (CV_32FC1): the decoder's confidence / 255 where the
+// height is valid, NaN elsewhere. Error::BadInput without a confidence plane.
+Status quality_image(const ScanResult &r, cv::Mat &out);
 
 // What was written, for --json summaries.
 struct OutputSummary {

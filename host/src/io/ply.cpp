@@ -130,7 +130,7 @@ Status encode_ply(const cv::Mat &points, const cv::Mat &colour, const cv::Mat &q
 						wp = put_u8_text(wp, e, rgb[i]);
 				if (q) {
 					*wp++ = ' ';
-					wp = put_f32_text(wp, e, static_cast<float>(qv));
+					wp = put_f32_text(wp, e, qv / 255.0f);
 				}
 				*wp++ = '\n';
 				out.append(line, static_cast<size_t>(wp - line));
@@ -142,7 +142,7 @@ Status encode_ply(const cv::Mat &points, const cv::Mat &colour, const cv::Mat &q
 				if (c)
 					out.append(reinterpret_cast<const char *>(rgb), 3);
 				if (q)
-					put_f32(out, static_cast<float>(qv));
+					put_f32(out, qv / 255.0f);
 			}
 		}
 	}

@@ -16,7 +16,7 @@
 //   property uchar red                      surface colour, 0..255 (if colour is given)
 //   property uchar green
 //   property uchar blue
-//   property float quality                  modulation U - L, DN (if asked for; float, as MeshLab reads it)
+//   property float quality                  0..1, the confidence plane / 255 (if asked for; float, as MeshLab reads it)
 //   element range_grid W*H                  (organised only)
 //   property list uchar int vertex_indices
 //   end_header

@@ -137,6 +137,10 @@ struct fringe_decode_out {
 	uint16_t *wrapped_turn16;  /* wrapped phase phi */
 	uint16_t *order;           /* fringe order K, FRINGE_ORDER_UNKNOWN where undecoded */
 	struct fringe_decode_stats *stats; /* optional, added to (see above); not touched in grey mode */
+	uint8_t *confidence;       /* written by fringe_decode_check_orders(): what a valid pixel's order
+				      rests on, 1 (little) .. 255, the weakest of its neighbours'
+				      agreement, its modulation and its stretch of line (src/consistency.c);
+				      0 where not valid */
 	uint8_t *surface_rgb;      /* 3 bytes (R, G, B) per pixel: the surface colour estimate of the
 				      colour stage (fringe/colour.h), DN under white light of the
 				      pattern's peak; written only when the stage is on */
@@ -205,8 +209,8 @@ FRINGE_API int fringe_decode_check(const struct fringe_decode_stats *stats);
  * FRINGE_PX_VALID and gets FRINGE_PX_ORDER_2D. A pixel beside a depth edge
  * along the lines ties and is kept. Reads out->phase_q16 (never written
  * here: a dropped pixel keeps its decoded phase, its flags say it is not
- * valid) and writes out->flags of lines [line0, line1) only, so bands on
- * threads give the same flags for any split. Returns the number of pixels
+ * valid) and writes out->flags (and out->confidence, if not NULL) of lines
+ * [line0, line1) only, so bands on threads give the same output for any split. Returns the number of pixels
  * dropped (0 in grey mode), or FRINGE_ERR_INVAL. */
 FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, uint32_t line0, uint32_t line1,
 					      const struct fringe_decode_out *out);
