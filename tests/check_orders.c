@@ -1,7 +1,8 @@
 /* The 2-D order check (fringe_decode_check_orders, src/consistency.c): a
  * patch of lines decoded whole fringes off is dropped, a true depth edge
- * along the lines is kept, any split of the lines gives the same flags, both
- * orientations, grey mode and bad arguments. */
+ * along the lines is kept, any split of the lines gives the same flags and
+ * confidence, the confidence's scale, both orientations, grey mode and bad
+ * arguments. */
 #include <check.h>
 #include <string.h>
 
@@ -93,7 +94,7 @@ END_TEST
 START_TEST(test_any_split)
 {
 	static uint32_t phase[WD * HT];
-	static uint8_t one[WD * HT], split[WD * HT];
+	static uint8_t one[WD * HT], split[WD * HT], c_one[WD * HT], c_split[WD * HT];
 	struct fringe_decode_out o = {0};
 	uint32_t cuts[] = {0, 1, 13, 14, 15, 29, 30, 31, 47, HT}, i;
 	int32_t n = 0, n1;
@@ -103,12 +104,52 @@ START_TEST(test_any_split)
 	memcpy(split, one, sizeof one);
 	o.phase_q16 = phase;
 	o.flags = one;
+	o.confidence = c_one;
 	n1 = fringe_decode_check_orders(&dec, 0, HT, &o);
 	o.flags = split;
+	o.confidence = c_split;
 	for (i = 0; i + 1 < sizeof cuts / sizeof cuts[0]; i++)
 		n += fringe_decode_check_orders(&dec, cuts[i], cuts[i + 1], &o);
 	ck_assert_int_eq(n, n1);
 	ck_assert_mem_eq(one, split, sizeof one);
+	ck_assert_mem_eq(c_one, c_split, sizeof c_one);
+}
+END_TEST
+
+/* Confidence: 255 inside the plane (12 neighbours agree, full modulation, a
+ * line of 10 fringes: more than the 2n = 8 of an anchored run), lower on the
+ * first line (6 neighbours), where the modulation is low, beside a hole and
+ * on the shorter stretches it cuts its line into; 0 where not valid. */
+START_TEST(test_confidence)
+{
+	enum { W2 = 160 }; /* 10 fringes per line: a stretch longer than 2n = 8 */
+	static uint32_t phase[W2 * HT];
+	static uint8_t flags[W2 * HT], conf[W2 * HT], mod[W2 * HT];
+	struct fringe_decode_out o = {0};
+	uint32_t x, y;
+
+	init(FRINGE_VERTICAL, FRINGE_MODE_COLOUR, W2, HT);
+	for (y = 0; y < HT; y++)
+		for (x = 0; x < W2; x++) {
+			phase[y * W2 + x] = (10u << 16) + x * 4096u;
+			flags[y * W2 + x] = FRINGE_PX_VALID;
+			mod[y * W2 + x] = x < 8 ? 16 : 200; /* the first half fringe: weakly modulated */
+		}
+	phase[20 * W2 + 100] = FRINGE_PHASE_INVALID;
+	flags[20 * W2 + 100] = FRINGE_PX_DARK;
+	o.phase_q16 = phase;
+	o.flags = flags;
+	o.quality = mod;
+	o.confidence = conf;
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 0, HT, &o), 0);
+	ck_assert_uint_eq(conf[30 * W2 + 60], 255);
+	ck_assert_uint_eq(conf[0 * W2 + 60], 127);  /* 6 of 12 neighbours */
+	ck_assert_uint_eq(conf[30 * W2 + 4], 63);   /* modulation 16 of 64 */
+	ck_assert_uint_eq(conf[20 * W2 + 100], 0);  /* not valid */
+	ck_assert_uint_eq(conf[21 * W2 + 100], 233); /* 11 of 12: the hole above */
+	/* the hole cuts line 20 into stretches of 6.25 and 3.7 fringes: shorter than 8 */
+	ck_assert_uint_eq(conf[20 * W2 + 60], 99u * 4096u * 255u / (8u * 65536u));
+	ck_assert_uint_eq(conf[20 * W2 + 130], 58u * 4096u * 255u / (8u * 65536u));
 }
 END_TEST
 
@@ -156,6 +197,7 @@ int main(void)
 
 	tcase_add_test(tc, test_patch_and_edge);
 	tcase_add_test(tc, test_any_split);
+	tcase_add_test(tc, test_confidence);
 	tcase_add_test(tc, test_horizontal);
 	tcase_add_test(tc, test_grey_and_args);
 	suite_add_tcase(s, tc);
