@@ -95,9 +95,10 @@ FRINGE_API int fringe_height_check(uint64_t valid, uint64_t out_of_volume);
  * (flags may be NULL: every finite phase), on one surface (|D| and |D_ref|
  * below a quarter of a fringe) and the reference leans by at least
  * FRINGE_LEAN_MIN_Q16 over the gap; it adds the ratio D / D_ref to a
- * histogram of bins of 1/8 over [-2, 2) (outside: the end bins). Counters
- * only add, so any split of the rows sums to the frame's. Returns the pairs
- * compared, or FRINGE_ERR_INVAL. */
+ * histogram of bins of 1/8 over [-2, 2) (outside: the end bins). It reads
+ * rows up to FRINGE_LEAN_GAP beyond y1, so it runs once fringe_height_rows()
+ * has flagged every row. Counters only add, so any split of the rows sums to
+ * the frame's. Returns the pairs compared, or FRINGE_ERR_INVAL. */
 #define FRINGE_LEAN_GAP 16
 #define FRINGE_LEAN_MIN_Q16 1024 /* 1/64 fringe over the gap */
 #define FRINGE_LEAN_BINS 32
