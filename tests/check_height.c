@@ -154,77 +154,6 @@ START_TEST(test_volume)
 }
 END_TEST
 
-/* The lean check on a synthetic head whose fringes lean by 1/400 fringe per
- * row: this head's frame passes, flipped or unleaned frames fail, an upright
- * head gives no verdict, and any split of the rows gives the same counts. */
-#define LW 64
-#define LH 48
-static uint32_t lean_ref(uint32_t x, uint32_t y, uint32_t lean) { return 100u * 65536u + x * 6000u + y * lean; }
-
-static int lean_verdict(const struct fringe_height_px *px, const uint32_t *ph, int32_t *ratio)
-{
-	struct fringe_height_map m = {LW, LH, px, 0, 0};
-	struct fringe_lean_stats st, parts;
-	uint8_t fl[LW * LH];
-	uint32_t cut;
-
-	memset(fl, FRINGE_PX_VALID, sizeof fl);
-	memset(&st, 0, sizeof st);
-	ck_assert_int_ge(fringe_height_lean_rows(&m, ph, fl, FRINGE_VERTICAL, 0, LH, &st), 0);
-	for (cut = 1; cut < LH; cut += 7) { /* two bands give the same counters */
-		memset(&parts, 0, sizeof parts);
-		fringe_height_lean_rows(&m, ph, fl, FRINGE_VERTICAL, 0, cut, &parts);
-		fringe_height_lean_rows(&m, ph, fl, FRINGE_VERTICAL, cut, LH, &parts);
-		ck_assert_int_eq(memcmp(&st, &parts, sizeof st), 0);
-	}
-	ck_assert_uint_eq(st.pairs, (uint64_t)LW * (LH - FRINGE_LEAN_GAP));
-	return fringe_height_check_lean(&st, ratio);
-}
-
-START_TEST(test_lean)
-{
-	static struct fringe_height_px px[LW * LH], upright[LW * LH];
-	static uint32_t ph[LW * LH];
-	uint32_t x, y;
-	int32_t r;
-
-	for (y = 0; y < LH; y++)
-		for (x = 0; x < LW; x++) {
-			px[y * LW + x] = (struct fringe_height_px){lean_ref(x, y, 164), 1 << 28, 100000};
-			upright[y * LW + x] = (struct fringe_height_px){lean_ref(x, y, 0), 1 << 28, 100000};
-		}
-	for (y = 0; y < LH; y++) /* this head's frame, a little noisy: ratio 1 */
-		for (x = 0; x < LW; x++)
-			ph[y * LW + x] = lean_ref(x, y, 164) + (uint32_t)((x * 7 + y * 13) % 61) * 8u;
-	ck_assert_int_eq(lean_verdict(px, ph, &r), 0);
-	ck_assert_int_ge(r, 256 - 32);
-	ck_assert_int_le(r, 256 + 32);
-	for (y = 0; y < LH; y++) /* flipped top to bottom: -1 */
-		for (x = 0; x < LW; x++)
-			ph[y * LW + x] = lean_ref(x, LH - 1 - y, 164);
-	ck_assert_int_eq(lean_verdict(px, ph, &r), FRINGE_ERR_MISMATCH);
-	ck_assert_int_eq(r, -256 + 16);
-	for (y = 0; y < LH; y++) /* the pattern image: upright fringes, 0 */
-		for (x = 0; x < LW; x++)
-			ph[y * LW + x] = lean_ref(x, y, 0);
-	ck_assert_int_eq(lean_verdict(px, ph, &r), FRINGE_ERR_MISMATCH);
-	ck_assert_int_eq(r, 16);
-	/* a head whose own fringes stand upright cannot tell */
-	ck_assert_int_eq(lean_verdict(upright, ph, &r), 0);
-	ck_assert_int_eq(r, FRINGE_LEAN_UNKNOWN);
-	/* invalid pixels are not compared; bad arguments are refused */
-	{
-		struct fringe_height_map m = {LW, LH, px, 0, 0};
-		struct fringe_lean_stats st = {0};
-		static uint8_t fl[LW * LH];
-
-		ck_assert_int_eq(fringe_height_lean_rows(&m, ph, fl, FRINGE_VERTICAL, 0, LH, &st), 0);
-		ck_assert_int_eq(fringe_height_lean_rows(&m, ph, fl, FRINGE_VERTICAL, 0, LH + 1, &st), FRINGE_ERR_INVAL);
-		ck_assert_int_eq(fringe_height_lean_rows(NULL, ph, fl, FRINGE_VERTICAL, 0, LH, &st), FRINGE_ERR_INVAL);
-	}
-}
-END_TEST
-
 int main(void)
 {
 	Suite *s = suite_create("height");
@@ -236,7 +165,6 @@ int main(void)
 	tcase_add_test(tc, test_from_model);
 	tcase_add_test(tc, test_rows);
 	tcase_add_test(tc, test_volume);
-	tcase_add_test(tc, test_lean);
 	suite_add_tcase(s, tc);
 	sr = srunner_create(s);
 	srunner_run_all(sr, CK_NORMAL);

@@ -203,16 +203,15 @@ row mirrored-pattern          5 "colour sequence"  "$(D mirr)" -- dec mirr mirro
 row rotated-90                5 "no pixel"         "$(D rot)" -- dec rot rotated90.png
 row outside-volume            5 "measurement volume" "$(D vol)" -- "$FRINGE" decode --calib cal_thin.yaml \
 	--out "$(D vol)" good.png
-row flipped-top-bottom        5 "flipped top to bottom" "$(D flip)" -- dec flip flipped.png
 row pattern-as-frame          5 ""                 "$(D paf)" -- dec paf pattern_as_frame.png
-row pattern-as-frame-spaced   5 "pattern image itself" "$(D pac)" -- dec pac pattern_cut.png
-# A genuine frame whose fringes are 10 % wider than calibrated (today's
-# period check refused it as another pattern).
+# A genuine frame whose fringes are 10 % wider than calibrated (the period
+# check refused it as another pattern).
 row tilted-plane-35-degrees   0 ""                 "$(D tilt)" -- dec tilt tilted/frame.png
-# Not caught: scaled by 5 % about the middle, a frame is the phase of the
-# scene on a plane tilted by about 8 degrees about the middle column; only
-# second-order cues (a few per cent of the lean's change) tell them apart.
+# Not caught: each is the phase of the scene on a plane tilted by a few
+# degrees (docs/method.md 8.1), inside the volume.
+row gap:flipped-top-bottom    5 ""                 "$(D flip)" -- dec flip flipped.png
 row gap:scaled-5-percent      5 ""                 "$(D sc5)" -- dec sc5 scaled5.png
+row gap:pattern-at-camera-spacing 5 ""             "$(D pac)" -- dec pac pattern_cut.png
 row keep-going-mixed          4 "1 of 2"           "-" -- dec mixed --keep-going good.png empty.png
 row simd-unknown-path         2 "expected auto, c" "$(D simd0)" -- env FRINGE_SIMD=sse9 "$FRINGE" decode \
 	--calib cal.yaml --out "$(D simd0)" good.png

@@ -208,8 +208,8 @@ Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &pro
 // The camera-side fringe spacing of a frame against the calibration's, as
 // seen - 1 (0.25: 25 % wider), from the median trough spacing over every 8th
 // line; NaN when too few fringes show. Not a verdict by itself: a plane
-// tilted by 35 degrees changes it by -27 .. +17 %, heights within a
-// scanner's range by a few per cent (the shipped scenes: -5 % .. +1 %); it
+// tilted by 35 degrees changes it by about 15 % (more or less with its side),
+// heights within a scanner's range by a few per cent (the shipped scenes: -5 % .. +1 %); it
 // names the likely cause when the heights do not fit the head.
 static double period_change(const Calibration &cal, const ScanResult &r)
 {
@@ -240,9 +240,8 @@ Status check_frame(const Calibration &, const ScanResult &r)
 }
 
 // Whether the decoded frame fits the calibrated head (after the height
-// stage): few heights outside the volume (fringe_height_check) and the
-// fringes leaning as on the reference plane (fringe_height_check_lean).
-static Status check_fit(const Calibration &cal, const ScanResult &r, int32_t valid, const uint8_t *flags)
+// stage): few heights outside the volume (fringe_height_check).
+static Status check_fit(const Calibration &cal, const ScanResult &r, int32_t valid)
 {
 	const std::string src = r.source.empty() ? std::string("frame") : r.source;
 	const long out = static_cast<long>(cv::countNonZero((r.decode.flags & FRINGE_PX_RANGE) != 0));
@@ -262,24 +261,6 @@ static Status check_fit(const Calibration &cal, const ScanResult &r, int32_t val
 				      "or camera distance, flipped, the pattern image itself, another head), or a scene "
 				      "outside the volume (calibrate with --volume); nothing written",
 				      100.0 * double(out) / double(out + valid), cal.volume_mm[0], cal.volume_mm[1]);
-		return {Error::NoFringes, src + m};
-	}
-	fringe_lean_stats lean{};
-	fringe_height_map map = cal.height_map();
-	if (fringe_height_lean_rows(&map, reinterpret_cast<const uint32_t *>(r.decode.phase.data), flags,
-				    cal.pattern.orientation, 0, cal.height, &lean) < 0)
-		return {Error::Internal, "fringe lean: invalid arguments"};
-	int32_t ratio = 0;
-	if (fringe_height_check_lean(&lean, &ratio) == FRINGE_ERR_MISMATCH) {
-		char m[400];
-		std::snprintf(m, sizeof m,
-			      ": the fringes lean %.2f times as much as on the reference plane (a frame of this head: "
-			      "about 1): %s; nothing written",
-			      ratio / 256.0,
-			      ratio < -64 ? "a frame flipped top to bottom (seen in a mirror, or the camera mounted the "
-					    "other way up)"
-					  : "not the camera's view of the pattern (the pattern image itself, a rotated or "
-					    "resampled frame, another head)");
 		return {Error::NoFringes, src + m};
 	}
 	return Status::ok();
@@ -302,7 +283,7 @@ Status apply(const Calibration &cal, ScanResult &res)
 	if (n < 0)
 		return {Error::Internal, std::string("height: ") + fringe_strerror(n)};
 	if (flags) {
-		Status fit = check_fit(cal, res, n, flags);
+		Status fit = check_fit(cal, res, n);
 		if (!fit)
 			return fit;
 	}

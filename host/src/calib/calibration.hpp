@@ -119,8 +119,7 @@ Status check_frame(const Calibration &cal, const ScanResult &result);
 // FRINGE_PX_VALID get a height or a point. Error::NoFringes (nothing filled)
 // when the frame does not fit the calibrated head: too many pixels outside
 // the volume (fringe_height_check; with fringes spaced unlike the
-// calibration's, named another pattern), or fringes that do not lean as on
-// the reference plane (fringe_height_check_lean: flipped, the pattern image).
+// calibration's, named another pattern).
 Status apply(const Calibration &cal, ScanResult &result);
 
 // The file.

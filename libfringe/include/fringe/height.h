@@ -81,47 +81,6 @@ FRINGE_API int32_t fringe_height_rows(const struct fringe_height_map *map, const
 #define FRINGE_VOLUME_OUT_MAX_PERCENT 10
 FRINGE_API int fringe_height_check(uint64_t valid, uint64_t out_of_volume);
 
-/* The lean of the fringes across the lines, against the reference plane's.
- * The camera sees the fringes of the reference plane lean (perspective and
- * the lens make them converge): along a fringe, the phase changes a little
- * from line to line. A surface parallel to the plane, or tilted about the
- * fringes' direction, shows the same lean at the same pixel, and the rest of
- * a scene changes it only locally; a frame flipped across the lines (a
- * mirror, a camera mounted the other way up) leans the other way, the
- * pattern image itself not at all. fringe_height_lean_rows() compares, for
- * pixels FRINGE_LEAN_GAP lines apart along the fringes (on camera rows
- * [y0, y1): pairs starting there; orientation as the decoder's), the phase
- * change D with the reference's D_ref where both pixels are valid
- * (flags may be NULL: every finite phase), on one surface (|D| and |D_ref|
- * below a quarter of a fringe) and the reference leans by at least
- * FRINGE_LEAN_MIN_Q16 over the gap; it adds the ratio D / D_ref to a
- * histogram of bins of 1/8 over [-2, 2) (outside: the end bins). It reads
- * rows up to FRINGE_LEAN_GAP beyond y1, so it runs once fringe_height_rows()
- * has flagged every row. Counters only add, so any split of the rows sums to
- * the frame's. Returns the pairs compared, or FRINGE_ERR_INVAL. */
-#define FRINGE_LEAN_GAP 16
-#define FRINGE_LEAN_MIN_Q16 1024 /* 1/64 fringe over the gap */
-#define FRINGE_LEAN_BINS 32
-struct fringe_lean_stats {
-	uint64_t pairs;   /* valid pairs on one surface */
-	uint64_t leaning; /* of them, where the reference leans enough to compare */
-	uint64_t bin[FRINGE_LEAN_BINS]; /* bin i: D / D_ref in [(i - 16) / 8, (i - 15) / 8) */
-};
-FRINGE_API int32_t fringe_height_lean_rows(const struct fringe_height_map *map, const uint32_t *phase_q16,
-					   const uint8_t *flags, uint32_t orientation, uint32_t y0, uint32_t y1,
-					   struct fringe_lean_stats *stats);
-
-/* Judges a frame's lean: *ratio_q8 gets the median of D / D_ref (8.8, the
- * centre of its bin; 1 for a frame of this head), or FRINGE_LEAN_UNKNOWN
- * when fewer than FRINGE_LEAN_MIN_PAIRS pairs (or under a quarter of the
- * pairs) lean enough to tell (a head whose fringes stand upright in the
- * camera). Returns FRINGE_ERR_MISMATCH when the median is below 1/2 (then
- * the frame is not this head's view of the pattern: flipped near -1, the
- * pattern image itself near 0), else 0. */
-#define FRINGE_LEAN_MIN_PAIRS 256
-#define FRINGE_LEAN_UNKNOWN INT32_MIN
-FRINGE_API int fringe_height_check_lean(const struct fringe_lean_stats *stats, int32_t *ratio_q8);
-
 /* g(x) for one x (2.30), in 2.30, with the table's interpolation and
  * clamping; for tests. */
 FRINGE_API int32_t fringe_height_g_q30(int32_t x_q30);

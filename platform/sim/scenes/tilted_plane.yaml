@@ -3,8 +3,9 @@
 # A plane tilted by 35 degrees about the fringes' direction (world y), rising
 # towards -x (facing the camera), that fills the camera's view: 20 mm above
 # the reference at the middle of the view, about -45 .. 70 mm across it. Its
-# fringes are 10 .. 27 % wider than the reference plane's, and lean as the
-# reference plane's do: a genuine frame the frame-level checks must keep.
+# fringes are wider than the reference plane's by the ratio of the cosines of
+# the camera's and the projector's incidence angles, about 15 % in the middle
+# of the view: a genuine frame the frame-level checks must keep.
 include: rig.yaml
 name: tilted_plane
 objects:
