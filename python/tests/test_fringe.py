@@ -107,9 +107,10 @@ def test_decode_equals_the_command(scan, decoded):
         sel = slice(None)
     rgb = np.stack([v["red"], v["green"], v["blue"]], axis=-1)
     assert np.array_equal(rgb[sel] if len(v) == h * w else rgb, r.colour.reshape(-1, 3)[valid])
-    q = v["quality"]
-    assert np.array_equal((q[sel] if len(v) == h * w else q).astype(np.float64),
-                          r.quality.ravel()[valid].astype(np.float64))
+    # the cloud's quality is the decoder's confidence / 255 (docs/FORMATS.md), not r.quality (modulation)
+    q = (v["quality"][sel] if len(v) == h * w else v["quality"]).astype(np.float64)
+    assert len(q) == int(valid.sum()) and ((q > 0) & (q <= 1)).all()
+    assert np.array_equal(np.float32(np.round(q * 255)) / np.float32(255), q.astype(np.float32))
     finite = np.isfinite(r.points).all(axis=-1)
     assert np.array_equal(finite, r.mask) or not cal.has_camera
 
