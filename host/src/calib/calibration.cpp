@@ -253,37 +253,31 @@ Status render_pattern(const fringe_pattern &pat, const std::vector<uint8_t> &pro
 	return fringe::render_pattern(pat, profile.empty() ? nullptr : profile.data(), out);
 }
 
-// A frame of another pattern (another period, same De Bruijn sequence)
-// decodes "successfully" into wrong heights. Its fringes are wider or
-// narrower than the calibration's: the median width of the complete
-// fringes the decoder found (DecodeResult::period_q16) must lie within
-// kPeriodTolerance of the calibrated camera-side period. Heights within a
-// scanner's range change the period by a few per cent (the shipped scenes:
-// -5 % .. +1 %), another pattern by far more.
-constexpr double kPeriodTolerance = 0.15;
-
-static Status check_period(const Calibration &cal, const ScanResult &r)
+// The camera-side fringe spacing of a frame against the calibration's, as
+// seen - 1 (0.25: 25 % wider), from the median width of the complete fringes
+// the decoder found (DecodeResult::period_q16); NaN when too few showed. Not
+// a verdict by itself: a plane tilted by 35 degrees changes it by about 15 %
+// (more or less with its side), heights within a scanner's range by a few per
+// cent (the shipped scenes: -5 % .. +1 %); it names the likely cause when the
+// heights do not fit the head.
+static double period_change(const Calibration &cal, const ScanResult &r)
 {
 	if (r.decode.period_q16 == 0 || cal.period_q16 == 0)
-		return Status::ok(); // too few fringes to tell; the decode itself judges them
-	const double seen = r.decode.period_q16 / 65536.0, want = cal.period_q16 / 65536.0;
-	if (std::fabs(seen / want - 1.0) <= kPeriodTolerance)
-		return Status::ok();
-	char m[240];
-	std::snprintf(m, sizeof m,
-		      ": fringes %.2f px apart, the calibration's pattern gives %.2f px (%+.0f %%): a frame of "
-		      "another pattern, or the wrong calibration; nothing written",
-		      seen, want, 100.0 * (seen / want - 1.0));
-	return {Error::NoFringes, (r.source.empty() ? std::string("frame") : r.source) + m};
+		return kNaN;
+	return double(r.decode.period_q16) / double(cal.period_q16) - 1.0;
 }
 
-Status check_frame(const Calibration &cal, const ScanResult &r)
+// Another pattern's fringes are wider or narrower than the calibration's by
+// more than this; with heights outside the volume, the message says so.
+constexpr double kPeriodTolerance = 0.15;
+
+Status check_frame(const Calibration &, const ScanResult &r)
 {
 	if (r.decode.valid == 0)
 		return {Error::NoFringes, (r.source.empty() ? std::string("frame") : r.source) +
 						  ": no pixel could be decoded (black, saturated, out of focus, or "
 						  "not lit by this calibration's pattern); nothing written"};
-	return check_period(cal, r);
+	return Status::ok();
 }
 
 Status apply_begin(const Calibration &cal, ScanResult &res)
@@ -324,6 +318,8 @@ Status apply_rows(const Calibration &cal, ScanResult &res, uint32_t y0, uint32_t
 				hp[u] = nanf;
 				pp[u] = cv::Vec3f(nanf, nanf, nanf);
 				ph[u] = FRINGE_PHASE_INVALID; // the phase plane agrees with the flags (outside the volume too)
+				if (!res.decode.confidence.empty())
+					res.decode.confidence.at<uint8_t>(v, u) = 0;
 				continue;
 			}
 			double hmm = um / 1000.0;
@@ -346,15 +342,24 @@ Status apply_end(const Calibration &cal, ScanResult &res, const ApplyCounts &n)
 		return Status::ok();
 	res.height_mm.release();
 	res.points.release();
-	char m[400];
-	std::snprintf(m, sizeof m,
-		      "%.0f %% of the decoded pixels give heights outside the calibration's measurement "
-		      "volume (%.1f .. %.1f mm): a frame the calibration does not fit (scaled by another lens "
-		      "or camera distance, flipped, the pattern image itself, another head), or a scene "
-		      "outside the volume (calibrate with --volume); nothing written",
-		      100.0 * double(n.out_of_volume) / double(n.out_of_volume + n.valid), cal.volume_mm[0],
-		      cal.volume_mm[1]);
-	return {Error::NoFringes, m};
+	const std::string src = res.source.empty() ? std::string("frame") : res.source;
+	const double share = 100.0 * double(n.out_of_volume) / double(n.out_of_volume + n.valid);
+	const double dp = period_change(cal, res);
+	char m[480];
+	if (std::isfinite(dp) && std::fabs(dp) > kPeriodTolerance)
+		std::snprintf(m, sizeof m,
+			      ": %.0f %% of the decoded pixels give heights outside the calibration's measurement "
+			      "volume (%.1f .. %.1f mm) and the fringes are %+.0f %% wider than calibrated: a frame of "
+			      "another pattern, or the wrong calibration; nothing written",
+			      share, cal.volume_mm[0], cal.volume_mm[1], 100.0 * dp);
+	else
+		std::snprintf(m, sizeof m,
+			      ": %.0f %% of the decoded pixels give heights outside the calibration's measurement "
+			      "volume (%.1f .. %.1f mm): a frame the calibration does not fit (scaled by another lens "
+			      "or camera distance, flipped, the pattern image itself, another head), or a scene "
+			      "outside the volume (calibrate with --volume); nothing written",
+			      share, cal.volume_mm[0], cal.volume_mm[1]);
+	return {Error::NoFringes, src + m};
 }
 
 Status apply(const Calibration &cal, ScanResult &res)
