@@ -3,6 +3,7 @@
 // calibration against the simulator's true camera, and the camera file.
 // Runs from tests/, so scenes are ../platform/sim/scenes.
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -50,6 +51,52 @@ static std::string board_file(int i)
 	std::snprintf(b, sizeof b, "board_%02d.yaml", i);
 	return b;
 }
+
+// rays() (interleaved, stopping at an exact fixed point) gives the bits of
+// the plain 20-step iteration the camera model always used, at every pixel
+// of a distorted camera, in lanes of any width.
+START_TEST(test_rays_equal_the_plain_iteration)
+{
+	CameraModel c;
+	c.width = 320, c.height = 240, c.fx = 1000, c.fy = 1003, c.cx = 161.5, c.cy = 118.2;
+	c.k1 = -0.1, c.k2 = 0.05, c.k3 = -0.02, c.p1 = 0.001, c.p2 = -0.0015;
+	c.C = Eigen::Vector3d(10, 20, 600);
+	c.R = Eigen::Vector3d(1, -1, -1).asDiagonal();
+	long early = 0;
+	for (uint32_t v = 0; v < c.height; v++)
+		for (uint32_t u0 = 0; u0 < c.width; u0 += CameraModel::kRayLanes) {
+			double u[CameraModel::kRayLanes];
+			Eigen::Vector3d got[CameraModel::kRayLanes];
+			const int n = (u0 / CameraModel::kRayLanes) % CameraModel::kRayLanes + 1; // 1 .. 8 lanes
+			for (int l = 0; l < n; l++)
+				u[l] = u0 + l;
+			c.rays(u, v, n, got);
+			for (int l = 0; l < n; l++) {
+				const double xd = (u[l] - c.cx) / c.fx, yd = (v - c.cy) / c.fy;
+				double x = xd, y = yd;
+				int fixed_at = 20;
+				for (int i = 0; i < 20; i++) {
+					double r2 = x * x + y * y;
+					double f = 1.0 + c.k1 * r2 + c.k2 * r2 * r2 + c.k3 * r2 * r2 * r2;
+					double tx = 2 * c.p1 * x * y + c.p2 * (r2 + 2 * x * x);
+					double ty = c.p1 * (r2 + 2 * y * y) + 2 * c.p2 * x * y;
+					const double px = x, py = y;
+					x = (xd - tx) / f;
+					y = (yd - ty) / f;
+					if (fixed_at == 20 && x == px && y == py)
+						fixed_at = i;
+				}
+				early += fixed_at < 19;
+				Eigen::Vector3d d = c.R.transpose() * Eigen::Vector3d(x, y, 1.0);
+				d = d.normalized();
+				ck_assert_msg(std::memcmp(d.data(), got[l].data(), sizeof(double) * 3) == 0 &&
+						      std::memcmp(d.data(), c.ray(u[l], v).data(), sizeof(double) * 3) == 0,
+					      "ray of pixel (%g, %u) differs", u[l], v);
+			}
+		}
+	ck_assert(early > 1000); // the early stop is exercised
+}
+END_TEST
 
 START_TEST(test_distortion_roundtrip)
 {
@@ -319,6 +366,7 @@ static Suite *camera_suite()
 	Suite *s = suite_create("camera");
 	TCase *m = tcase_create("model");
 	tcase_add_test(m, test_distortion_roundtrip);
+	tcase_add_test(m, test_rays_equal_the_plain_iteration);
 	tcase_add_test(m, test_model_check);
 	tcase_add_test(m, test_camera_file_refusals);
 	tcase_add_test(m, test_degenerate_and_few);

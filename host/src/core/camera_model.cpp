@@ -37,28 +37,72 @@ void CameraModel::distort(double x, double y, double &xd, double &yd) const
 	yd = y * f + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
 }
 
+namespace {
+
+// The undistortion of n points (n <= CameraModel::kRayLanes), each by the
+// fixed-point iteration x = (xd - tangential(x)) / radial(x), which converges
+// for the mild distortion of machine-vision lenses. At most 20 steps; a point
+// stops early at an exact fixed point, where every further step would give
+// the same x and y (so its result is that of all 20). The points' iterations
+// are independent and run interleaved.
+void undistort_n(const CameraModel &c, int n, const double *xd, const double *yd, double *x, double *y)
+{
+	bool live[CameraModel::kRayLanes];
+	for (int l = 0; l < n; l++) {
+		x[l] = xd[l];
+		y[l] = yd[l];
+		live[l] = true;
+	}
+	for (int i = 0; i < 20; i++) {
+		bool any = false;
+		for (int l = 0; l < n; l++) {
+			if (!live[l])
+				continue;
+			const double X = x[l], Y = y[l];
+			double r2 = X * X + Y * Y;
+			double f = 1.0 + c.k1 * r2 + c.k2 * r2 * r2 + c.k3 * r2 * r2 * r2;
+			double tx = 2 * c.p1 * X * Y + c.p2 * (r2 + 2 * X * X);
+			double ty = c.p1 * (r2 + 2 * Y * Y) + 2 * c.p2 * X * Y;
+			const double nx = (xd[l] - tx) / f, ny = (yd[l] - ty) / f;
+			if (nx == X && ny == Y && std::signbit(nx) == std::signbit(X) && std::signbit(ny) == std::signbit(Y)) {
+				live[l] = false;
+				continue;
+			}
+			x[l] = nx;
+			y[l] = ny;
+			any = true;
+		}
+		if (!any)
+			break;
+	}
+}
+
+} // namespace
+
 void CameraModel::undistort(double xd, double yd, double &x, double &y) const
 {
-	// Fixed-point iteration x = (xd - tangential(x)) / radial(x): converges
-	// for the mild distortion of machine-vision lenses.
-	x = xd;
-	y = yd;
-	for (int i = 0; i < 20; i++) {
-		double r2 = x * x + y * y;
-		double f = 1.0 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
-		double tx = 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-		double ty = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
-		x = (xd - tx) / f;
-		y = (yd - ty) / f;
-	}
+	undistort_n(*this, 1, &xd, &yd, &x, &y);
 }
 
 Eigen::Vector3d CameraModel::ray(double u, double v) const
 {
-	double x, y;
-	undistort((u - cx) / fx, (v - cy) / fy, x, y);
-	Eigen::Vector3d d = R.transpose() * Eigen::Vector3d(x, y, 1.0);
-	return d.normalized();
+	Eigen::Vector3d d;
+	rays(&u, v, 1, &d);
+	return d;
+}
+
+void CameraModel::rays(const double *u, double v, int n, Eigen::Vector3d *out) const
+{
+	double xd[kRayLanes] = {}, yd[kRayLanes] = {}, x[kRayLanes], y[kRayLanes];
+	for (int l = 0; l < n; l++) {
+		xd[l] = (u[l] - cx) / fx;
+		yd[l] = (v - cy) / fy;
+	}
+	undistort_n(*this, n, xd, yd, x, y);
+	for (int l = 0; l < n; l++) {
+		Eigen::Vector3d d = R.transpose() * Eigen::Vector3d(x[l], y[l], 1.0);
+		out[l] = d.normalized();
+	}
 }
 
 bool CameraModel::point_at_height(double u, double v, double h, Eigen::Vector3d &out) const

@@ -37,6 +37,10 @@ struct CameraModel {
 	void undistort(double xd, double yd, double &x, double &y) const;
 	// Unit direction, in the world, of the ray through pixel (u, v).
 	Eigen::Vector3d ray(double u, double v) const;
+	// ray() of the n pixels (u[i], v), n <= kRayLanes: the same operations
+	// per pixel, interleaved (a whole camera's rays in a fraction of the time).
+	static constexpr int kRayLanes = 8;
+	void rays(const double *u, double v, int n, Eigen::Vector3d *out) const;
 	// Where that ray meets the plane z = h (mm). Returns false when it does
 	// not (ray parallel to the plane or pointing away).
 	bool point_at_height(double u, double v, double h, Eigen::Vector3d &out) const;
