@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 
 #include <opencv2/core.hpp>
+#include <zlib.h>
 
 #include "calib/calibrate.hpp"
 #include "calib/calibration.hpp"
@@ -523,6 +524,203 @@ START_TEST(test_file_roundtrip_and_damage)
 }
 END_TEST
 
+// ---- the compact file -------------------------------------------------------------
+
+// Heights and points of one sim frame through cal.
+static ScanResult heights_through(const Calibration &cal, const std::string &scene_name)
+{
+	auto sc = scene(scene_name);
+	RgbImage img;
+	ck_assert(render_pattern(cal.pattern, cal.profile, img).is_ok());
+	ScanResult r;
+	ck_assert(sim::render(*sc, img, 4242, r.frame, nullptr).is_ok());
+	cv::Mat ph;
+	ck_assert(decode_frame(cal, r.frame, r.decode, ph).is_ok());
+	Status s = apply(cal, r);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	return r;
+}
+
+static bool same_bytes(const cv::Mat &a, const cv::Mat &b)
+{
+	if (a.size() != b.size() || a.type() != b.type())
+		return false;
+	for (int r = 0; r < a.rows; r++)
+		if (std::memcmp(a.ptr(r), b.ptr(r), a.cols * a.elemSize()) != 0)
+			return false;
+	return true;
+}
+
+static uint64_t le(const std::string &b, size_t at, int n)
+{
+	uint64_t v = 0;
+	for (int i = n - 1; i >= 0; i--)
+		v = v << 8 | uint8_t(b[at + i]);
+	return v;
+}
+
+static void set_le(std::string &b, size_t at, int n, uint64_t v)
+{
+	for (int i = 0; i < n; i++)
+		b[at + i] = char(v >> (8 * i));
+}
+
+// The compact file's layout (docs/FORMATS.md, "Calibration file"), as a damaging writer sees it.
+static const size_t kPre = 17, kHead = 36; // magic 9, layout 4, header length 4; block head
+
+static size_t block_at(const std::string &b, int k)
+{
+	size_t at = kPre + le(b, 13, 4);
+	for (int i = 0; i < k; i++)
+		at += kHead + le(b, at + 20, 8);
+	return at;
+}
+
+static uint64_t crc(const std::string &s)
+{
+	return crc32(0L, reinterpret_cast<const Bytef *>(s.data()), static_cast<uInt>(s.size()));
+}
+
+// b with map k's data replaced by data, every checksum made to fit again
+// (what a hostile writer, not a damaged disk, makes).
+static std::string with_block(const std::string &b, int k, const std::string &data, const Calibration &cal)
+{
+	std::string out = b.substr(0, block_at(b, k));
+	const size_t at = block_at(b, k);
+	std::string head = b.substr(at, kHead);
+	set_le(head, 20, 8, data.size());
+	set_le(head, 28, 8, crc(head.substr(0, 28) + data));
+	out += head + data + b.substr(block_at(b, k + 1));
+	std::vector<uint64_t> dig;
+	for (int i = 0; i < 3; i++)
+		dig.push_back(le(out, block_at(out, i) + 28, 8));
+	char hex[17];
+	std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(content_hash(cal, &dig)));
+	size_t p = out.find("\nchecksum: ");
+	ck_assert(p != std::string::npos && p < kPre + le(out, 13, 4));
+	size_t q = out.find_first_of("0123456789abcdef", p + 11);
+	out.replace(q, 16, hex);
+	return out;
+}
+
+static std::string zlib_of(size_t n)
+{
+	std::string raw(n, '\0'), z(compressBound(n), '\0');
+	uLongf len = z.size();
+	ck_assert(compress2(reinterpret_cast<Bytef *>(&z[0]), &len, reinterpret_cast<const Bytef *>(raw.data()), n, 6) ==
+		  Z_OK);
+	z.resize(len);
+	return z;
+}
+
+START_TEST(test_compact_file)
+{
+	ck_assert_msg(g_cal, "test_calibrate_sim must run first");
+	const Calibration &cal = *g_cal;
+	const size_t px = size_t(cal.width) * cal.height;
+	std::string dir = tmpdir(), yaml = dir + "/cal.yaml", fcal = dir + "/cal.fcal";
+	ck_assert(save(cal, yaml).is_ok());
+	Status s = save(cal, fcal);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	const std::string bytes = slurp(fcal);
+	ck_assert(bytes.compare(0, 4, "\x89" "FCA") == 0 && slurp(yaml).compare(0, 5, "%YAML") == 0);
+	std::printf("compact file: %zu bytes for %ux%u (%.2f bytes per pixel; YAML %zu bytes)\n", bytes.size(),
+		    cal.width, cal.height, double(bytes.size()) / px, slurp(yaml).size());
+	// The target is 4 bytes per pixel; the per-pixel model's s and m
+	// carry 17 to 21 bits of fit noise each, which the height stage uses and
+	// a lossless file keeps (measured 4.7 here, 5.2 with four planes at 1280 x 960).
+	ck_assert_msg(bytes.size() <= 5 * px, "%zu bytes for %zu pixels", bytes.size(), px);
+	// Both load; the library's maps, the rays and so every height and point are the same bytes.
+	Calibration from_yaml, from_fcal;
+	ck_assert(load(yaml, from_yaml, cal.width, cal.height).is_ok());
+	s = load(fcal, from_fcal, cal.width, cal.height);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	ck_assert(from_fcal.height_px.size() == px && from_fcal.height_valid == cal.height_valid);
+	ck_assert(std::memcmp(from_fcal.height_px.data(), cal.height_px.data(), px * sizeof(fringe_height_px)) == 0);
+	ck_assert(from_fcal.ray_xy.size() == cal.ray_xy.size() && !cal.ray_xy.empty() &&
+		  std::memcmp(from_fcal.ray_xy.data(), cal.ray_xy.data(), cal.ray_xy.size() * sizeof(float)) == 0);
+	for (const char *sc : {"fan_blade.yaml", "stairs.yaml"}) {
+		ScanResult ry = heights_through(from_yaml, sc), rc = heights_through(from_fcal, sc);
+		ck_assert_msg(same_bytes(ry.height_mm, rc.height_mm) && same_bytes(ry.points, rc.points) &&
+				      same_bytes(ry.decode.flags, rc.decode.flags),
+			      "%s: the compact file gives other heights", sc);
+		ck_assert(cv::countNonZero(ry.height_mm == ry.height_mm) > 10000);
+	}
+	// The scalar fields are the YAML file's (one writer).
+	ck_assert(std::memcmp(&from_fcal.pattern, &cal.pattern, sizeof cal.pattern) == 0);
+	ck_assert(from_fcal.profile == cal.profile && from_fcal.phase_corr == cal.phase_corr &&
+		  from_fcal.volume_mm[0] == cal.volume_mm[0] && from_fcal.volume_mm[1] == cal.volume_mm[1] &&
+		  from_fcal.created == cal.created && from_fcal.model == cal.model);
+	// Compact to compact again: the same bytes; compact to YAML: refused (no a, b).
+	std::string again;
+	ck_assert(to_compact(from_fcal, again).is_ok() && again == bytes);
+	s = save(from_fcal, dir + "/back.yaml");
+	ck_assert(s.code() == Error::Calibration && s.message().find("cannot be written as YAML") != std::string::npos);
+
+	// Damage. Truncated anywhere: in the header, in a map, the last byte.
+	for (size_t cut : {size_t(5), size_t(100), block_at(bytes, 1) + 50, bytes.size() - 1})
+		expect_fail(bytes.substr(0, cut), "truncated");
+	// A byte flipped in the header's text, in each map's data, in a map's head.
+	{
+		std::string t = bytes;
+		size_t p = t.find("phase_error_percent: ");
+		ck_assert(p != std::string::npos);
+		p += std::strlen("phase_error_percent: ");
+		t[p] = t[p] == '1' ? '2' : '1';
+		expect_fail(t, "checksum mismatch (");
+		for (int k = 0; k < 3; k++) {
+			t = bytes;
+			t[block_at(t, k) + kHead + 7] ^= 0x10;
+			expect_fail(t, (std::string("checksum mismatch in map ") + (k == 0 ? "ref_q16" : k == 1 ? "s_q30" : "m_um")).c_str());
+		}
+		t = bytes;
+		t[block_at(t, 1) + 2] ^= 1;
+		expect_fail(t, "map 2 is not s_q30");
+	}
+	// Wrong dimension: another camera, a map of another size, a header for another camera.
+	expect_fail(bytes, "wrong size: made for", cal.width / 2, cal.height);
+	{
+		std::string t = bytes;
+		set_le(t, block_at(t, 2) + 8, 4, cal.width + 1);
+		expect_fail(t, "wrong size: map m_um");
+		t = bytes;
+		size_t p = t.find("\ncamera_width: ");
+		t.replace(p, t.find('\n', p + 1) - p, "\ncamera_width: " + std::to_string(cal.width + 2));
+		set_le(t, 13, 4, le(bytes, 13, 4) + (t.size() - bytes.size()));
+		expect_fail(t, "wrong size");
+	}
+	// Absurd size fields: the header's length, a map's length, the layout.
+	{
+		std::string t = bytes;
+		set_le(t, 13, 4, 0xffffffffu);
+		expect_fail(t, "its header claims 4294967295 bytes");
+		t = bytes;
+		set_le(t, block_at(t, 0) + 20, 8, ~uint64_t(0) - 7);
+		expect_fail(t, "map ref_q16 claims");
+		t = bytes;
+		set_le(t, 9, 4, 9);
+		expect_fail(t, "compact file layout 9");
+		// Bytes between the maps and the end marker.
+		t = bytes;
+		t.insert(t.size() - 8, "xx");
+		expect_fail(t, "2 bytes between its maps and its end");
+	}
+	// Decompression bomb: a map that inflates to far more than its camera
+	// gives, with every checksum fitting; and one that inflates to less.
+	expect_fail(with_block(bytes, 1, zlib_of(16 * 4 * px), cal), "map s_q30: the map inflates to more than");
+	expect_fail(with_block(bytes, 2, zlib_of(4 * px - 4), cal),
+		    ("map m_um: the map inflates to " + std::to_string(4 * px - 4) + " bytes").c_str());
+	expect_fail(with_block(bytes, 0, zlib_of(4 * px).substr(0, 30), cal), "map ref_q16: the map's compressed data");
+	// Not a regular file.
+	ck_assert(mkfifo((dir + "/fifo.fcal").c_str(), 0600) == 0);
+	s = load(dir + "/fifo.fcal", from_fcal);
+	ck_assert_msg(s.code() == Error::Calibration && s.message().find("FIFO") != std::string::npos, "%s",
+		      s.message().c_str());
+	s = load(dir, from_fcal);
+	ck_assert_msg(s.code() == Error::Calibration, "%s", s.message().c_str());
+}
+END_TEST
+
 START_TEST(test_profile_file)
 {
 	fringe_pattern pat = default_pattern();
@@ -562,6 +760,7 @@ static Suite *suite()
 	tcase_set_timeout(sim, 120);
 	tcase_add_test(sim, test_calibrate_sim);
 	tcase_add_test(sim, test_file_roundtrip_and_damage);
+	tcase_add_test(sim, test_compact_file);
 	tcase_add_test(sim, test_profile_file);
 	tcase_add_test(sim, test_unusable_captures);
 	tcase_add_test(sim, test_loop_gamma_18);

@@ -129,6 +129,37 @@ cp good.png cal_is_image.yaml
 # Larger than its 128 x 32 camera allows (32 bytes per pixel + 4 MiB).
 { cat cal.yaml; head -c 5000000 /dev/zero | tr '\0' '#'; } > cal_too_large.yaml
 grep -q '\.nan' cal_nan.yaml && grep -q '\.inf' cal_inf.yaml || die "cal NaN/inf variants"
+# The compact form of cal.yaml (docs/FORMATS.md, "Calibration file") and its damaged variants.
+"$FRINGE" calibrate --quiet --convert cal.yaml --out cal.fcal || die "calibrate --convert"
+$PY - <<'PYEOF' || die "compact variants"
+import struct, zlib
+b = open('cal.fcal', 'rb').read()
+head = struct.unpack_from('<I', b, 13)[0]
+def block(k):  # offset of map block k: name 8, cols 4, rows 4, coding 4, length 8, CRC-32 8, data
+    at = 17 + head
+    for _ in range(k):
+        at += 36 + struct.unpack_from('<Q', b, at + 20)[0]
+    return at
+def put(name, data):
+    open(name, 'wb').write(bytes(data))
+put('fcal_truncated.fcal', b[:block(1) + 40])
+t = bytearray(b); p = b.index(b'phase_error_percent: ') + 21; t[p] = ord('2') if t[p] == ord('1') else ord('1')
+put('fcal_header_byte.fcal', t)
+t = bytearray(b); t[block(1) + 36 + 5] ^= 0x40; put('fcal_map_byte.fcal', t)
+t = bytearray(b); struct.pack_into('<I', t, block(2) + 8, 129); put('fcal_dimension.fcal', t)
+t = bytearray(b); struct.pack_into('<Q', t, block(0) + 20, 1 << 60); put('fcal_map_size.fcal', t)
+t = bytearray(b); struct.pack_into('<I', t, 13, 0xfffffff0); put('fcal_header_size.fcal', t)
+t = bytearray(b); struct.pack_into('<I', t, 9, 7); put('fcal_layout.fcal', t)
+# A bomb: map s_q30 replaced by a stream that inflates to 64 times the camera's
+# size, its own checksum made to fit: refused by the header's checksum, before
+# anything is inflated (check_calib tests the inflate bound itself).
+bomb = zlib.compress(bytes(64 * 4 * 128 * 32))
+h = bytearray(b[block(1):block(1) + 36]); struct.pack_into('<Q', h, 20, len(bomb))
+struct.pack_into('<Q', h, 28, zlib.crc32(bytes(h[:28]) + bomb))
+put('fcal_bomb.fcal', b[:block(1)] + bytes(h) + bomb + b[block(2):])
+PYEOF
+{ cat cal.fcal; head -c 5000000 /dev/zero; } > fcal_too_large.fcal
+mkfifo fcal_fifo.fcal
 
 # Output destinations.
 echo "I am a file" > regular_file
@@ -222,6 +253,20 @@ row calib-other-format        6 "not a fringe calibration" "$(D c7)" -- cfile c7
 row calib-is-an-image         6 ""                 "$(D c8)" -- cfile c8 cal_is_image.yaml
 row calib-too-large-for-camera 6 "too large"        "$(D c12)" -- cfile c12 cal_too_large.yaml
 row calib-is-a-folder         6 ""                 "$(D c9)" -- cfile c9 "$T"
+row calib-compact-good        0 ""                 "$(D f0)" -- cfile f0 cal.fcal
+row calib-compact-truncated   6 "truncated"        "$(D f1)" -- cfile f1 fcal_truncated.fcal
+row calib-compact-header-byte 6 "checksum mismatch (file says" "$(D f2)" -- cfile f2 fcal_header_byte.fcal
+row calib-compact-map-byte    6 "checksum mismatch in map s_q30" "$(D f3)" -- cfile f3 fcal_map_byte.fcal
+row calib-compact-dimension   6 "wrong size: map m_um is 129x32" "$(D f4)" -- cfile f4 fcal_dimension.fcal
+row calib-compact-map-size    6 "map ref_q16 claims 1152921504606846976 bytes" "$(D f5)" -- cfile f5 fcal_map_size.fcal
+row calib-compact-header-size 6 "its header claims 4294967280 bytes" "$(D f6)" -- cfile f6 fcal_header_size.fcal
+row calib-compact-layout      6 "layout 7"         "$(D f7)" -- cfile f7 fcal_layout.fcal
+row calib-compact-bomb        6 "checksum mismatch (file says" "$(D f8)" -- cfile f8 fcal_bomb.fcal
+row calib-compact-too-large   6 "too large"        "$(D f9)" -- cfile f9 fcal_too_large.fcal
+row calib-compact-fifo        6 "FIFO"             "$(D f10)" -- timeout 20 "$FRINGE" decode --calib fcal_fifo.fcal \
+	--out "$(D f10)" good.png
+row calib-compact-to-yaml     6 "cannot be written as YAML" "-" -- "$FRINGE" calibrate --convert cal.fcal --out back.yaml
+row calib-convert-no-out      2 "--out"            "-" -- "$FRINGE" calibrate --convert cal.yaml
 row calib-other-camera-decode 4 "expects"            "$(D c10)" -- cfile c10 cal_other_size.yaml
 row calib-other-camera-scan   6 "camera"           "$(D c11)" -- "$FRINGE" scan --scene cuboid_beam.yaml \
 	--calib cal_other_size.yaml --out "$(D c11)"

@@ -23,6 +23,7 @@ namespace fringe::cli {
 namespace {
 
 const char *kUsage = R"(usage: fringe calibrate --reference SCENE|IMAGE [--targets LIST] [--objects LIST] --out FILE
+       fringe calibrate --convert OLD --out NEW
 
 Calibrates the head: photographs the bare reference plane (camera-side period,
 hue centres of the colours, reference phase), optionally runs the phase-error
@@ -61,12 +62,17 @@ options:
   --camera-scale F          simulated camera resolution factor, 0.25..1 (default 1)
   --colour-stage on|off     the decoder's colour stage for coloured surfaces (default off: on
                             white scenes it still makes a few wrong fringe orders, see README)
-  --out FILE                the calibration file (YAML)
+  --out FILE                the calibration file: compact (about 3 bytes per pixel, loads in a
+                            fraction of a second; name it *.fcal), or YAML text when FILE ends
+                            in .yaml or .yml (about 20 bytes per pixel, seconds per megapixel)
+  --convert OLD             no calibration: load the calibration file OLD (either form) and write
+                            it to --out (YAML to compact; a compact file holds no a, b for YAML)
 
 example:
   fringe calibrate --reference platform/sim/scenes/plane_0.yaml \
     --targets platform/sim/scenes/plane_10.yaml=10,platform/sim/scenes/plane_20.yaml=20,platform/sim/scenes/plane_30.yaml=30 \
-    --compensate 10 --verify platform/sim/scenes/gauge_block.yaml --out out/calib.yaml
+    --compensate 10 --verify platform/sim/scenes/gauge_block.yaml --out out/calib.fcal
+  fringe calibrate --convert old/calib.yaml --out calib.fcal
 )";
 
 bool is_image(const std::string &p)
@@ -269,8 +275,34 @@ Status wait_enter(const Args &a, double seconds, const std::string &prompt)
 	return Status::ok();
 }
 
+// --convert OLD --out NEW: the same calibration in NEW's form.
+Status convert(const Args &a)
+{
+	Status s = a.only({"convert", "out"});
+	if (!s)
+		return s;
+	if (!a.has("out"))
+		return {Error::Usage, "--convert needs --out NEW (see fringe calibrate --help)"};
+	calib::Calibration cal;
+	const std::string out = a.str("out"), out_dir = out.substr(0, out.rfind('/') + 1);
+	if (!(s = calib::load(a.str("convert"), cal)) || (!out_dir.empty() && !(s = ensure_dir(out_dir))) ||
+	    !(s = calib::save(cal, out)))
+		return s;
+	info(a, "calibrate: converted " + a.str("convert") + " to " + out + " (" +
+			(calib::is_yaml_name(out) ? "YAML" : "compact") + ")");
+	if (a.json) {
+		Json j;
+		j.begin_object().str("file", out).str("converted_from", a.str("convert"));
+		j.str("form", calib::is_yaml_name(out) ? "yaml" : "compact").end_object();
+		std::printf("%s\n", j.text().c_str());
+	}
+	return Status::ok();
+}
+
 Status run(const Args &a)
 {
+	if (a.has("convert"))
+		return convert(a);
 	Status s = a.only({"reference", "targets", "objects", "model", "compensate", "profile", "pattern", "camera-scene",
 			   "camera", "verify", "wait", "seed", "camera-scale", "out", "board", "config", "volume", "strict",
 			   "colour-stage"});

@@ -11,12 +11,17 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <system_error>
+#include <thread>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include "io/atomic_file.hpp"
+#include "io/image_file.hpp"
 #include "io/pattern_file.hpp"
+#include "io/plane_codec.hpp"
 #include "io/yaml_guard.hpp"
 
 namespace fringe::calib {
@@ -66,6 +71,53 @@ public:
 private:
 	uint64_t h_ = 0xcbf29ce484222325ull;
 };
+
+// The compact file (docs/FORMATS.md, "Calibration file"): magic, layout, header length,
+// the text header, three map blocks, the end marker.
+constexpr char kMagic[] = "\x89" "FCAL\r\n\x1a\n";
+constexpr size_t kMagicLen = sizeof kMagic - 1;
+constexpr uint32_t kCompactLayout = 1;
+constexpr size_t kPreamble = kMagicLen + 8; // magic, layout u32, header bytes u32
+constexpr char kTrailer[] = "FCAL-END";
+constexpr size_t kTrailerLen = sizeof kTrailer - 1;
+// The maps, in file order: the fields of struct fringe_height_px.
+constexpr const char *kMapNames[3] = {"ref_q16", "s_q30", "m_um"};
+constexpr size_t kNameLen = 8;                          // name, NUL padded
+constexpr size_t kBlockHead = kNameLen + 4 + 4 + 4 + 8 + 8; // name, cols, rows, coding, bytes, CRC-32
+constexpr uint32_t kCoding = 1;                         // io/plane_codec.hpp
+
+bool is_compact(const std::string &bytes) { return bytes.compare(0, kMagicLen, kMagic) == 0; }
+
+// A map block's checksum: CRC-32 (zlib's, a few GB/s) of its head up to the
+// checksum field and its data.
+uint64_t block_crc(const char *head, const char *data, size_t size)
+{
+	uLong c = crc32(0L, reinterpret_cast<const Bytef *>(head), kBlockHead - 8);
+	for (size_t at = 0; at < size;) { // crc32 takes at most UINT_MAX bytes at a time
+		const uInt n = static_cast<uInt>(std::min<size_t>(size - at, 1u << 30));
+		c = crc32(c, reinterpret_cast<const Bytef *>(data + at), n);
+		at += n;
+	}
+	return c;
+}
+
+void put32(std::string &s, uint32_t v)
+{
+	for (int i = 0; i < 4; i++)
+		s += static_cast<char>(v >> (8 * i));
+}
+void put64(std::string &s, uint64_t v)
+{
+	for (int i = 0; i < 8; i++)
+		s += static_cast<char>(v >> (8 * i));
+}
+uint64_t get_le(const char *p, int n)
+{
+	uint64_t v = 0;
+	for (int i = n - 1; i >= 0; i--)
+		v = v << 8 | static_cast<uint8_t>(p[i]);
+	return v;
+}
 
 std::string hex64(uint64_t v)
 {
@@ -135,17 +187,52 @@ Status Calibration::build()
 		}
 	if (height_valid == 0)
 		return bad("the height model is usable at no pixel");
+	build_rays();
+	return Status::ok();
+}
+
+void Calibration::build_rays()
+{
 	// Camera rays, so a point costs two multiply-adds at run time:
 	// X = C + (h - C_z) * (d_x / d_z, d_y / d_z, 1) for the pixel's ray d.
 	ray_xy.assign(camera.valid() ? size_t(width) * height * 2 : 0, std::numeric_limits<float>::quiet_NaN());
-	for (size_t i = 0; i < ray_xy.size() / 2; i++) {
-		Eigen::Vector3d d = camera.ray(double(i % width), double(i / width));
-		if (std::abs(d.z()) > 1e-9 && d.z() * (0.0 - camera.C.z()) > 0) { // the ray reaches the plane
-			ray_xy[2 * i] = static_cast<float>(d.x() / d.z());
-			ray_xy[2 * i + 1] = static_cast<float>(d.y() / d.z());
-		}
+	if (ray_xy.empty())
+		return;
+	// Rows [v0, v1), interleaved kRayLanes pixels at a time; bands of rows
+	// on the machine's cores (each pixel's ray is its own: any split gives
+	// the same values).
+	auto band = [this](uint32_t v0, uint32_t v1) {
+		constexpr int L = CameraModel::kRayLanes;
+		double u[L];
+		Eigen::Vector3d d[L];
+		for (uint32_t v = v0; v < v1; v++)
+			for (uint32_t u0 = 0; u0 < width; u0 += L) {
+				const int n = static_cast<int>(std::min<uint32_t>(L, width - u0));
+				for (int l = 0; l < n; l++)
+					u[l] = double(u0 + l);
+				camera.rays(u, double(v), n, d);
+				for (int l = 0; l < n; l++) {
+					const size_t i = size_t(v) * width + u0 + l;
+					if (std::abs(d[l].z()) > 1e-9 && d[l].z() * (0.0 - camera.C.z()) > 0) { // reaches the plane
+						ray_xy[2 * i] = static_cast<float>(d[l].x() / d[l].z());
+						ray_xy[2 * i + 1] = static_cast<float>(d[l].y() / d[l].z());
+					}
+				}
+			}
+	};
+	const uint32_t bands = std::max(1u, std::min({std::thread::hardware_concurrency(), 8u, height / 64}));
+	std::vector<std::thread> workers;
+	try {
+		for (uint32_t j = 1; j < bands; j++)
+			workers.emplace_back(band, height * j / bands, height * (j + 1) / bands);
+	} catch (const std::system_error &) { // no thread: this one does the rest
 	}
-	return Status::ok();
+	band(0, workers.empty() ? height : height / bands);
+	const uint32_t done = workers.empty() ? height : height * uint32_t(workers.size() + 1) / bands;
+	for (std::thread &t : workers)
+		t.join();
+	if (done < height)
+		band(done, height);
 }
 
 fringe_height_map Calibration::height_map() const
@@ -307,7 +394,7 @@ Status apply(const Calibration &cal, ScanResult &res)
 
 // ---- the file ------------------------------------------------------------
 
-uint64_t content_hash(const Calibration &c)
+uint64_t content_hash(const Calibration &c, const std::vector<uint64_t> *map_digests)
 {
 	Hasher H;
 	H.pod(static_cast<int32_t>(kFileVersion));
@@ -341,8 +428,10 @@ uint64_t content_hash(const Calibration &c)
 	H.bytes(c.reference.model.p, sizeof c.reference.model.p);
 	H.pod(c.reference.model.uses_camera);
 	H.pod(c.reference.model_rms_percent);
-	H.mat(c.reference.measured_q16);
-	H.mat(c.reference.coverage);
+	if (!map_digests) {
+		H.mat(c.reference.measured_q16);
+		H.mat(c.reference.coverage);
+	}
 	H.pod(static_cast<int32_t>(c.model));
 	const GeometricModel &g = c.geometric;
 	for (double v : {g.h_p, g.h_c, g.q, g.X_p, g.C_s, g.A, g.B, g.u0, g.u1, g.axis[0], g.axis[1],
@@ -350,8 +439,12 @@ uint64_t content_hash(const Calibration &c)
 		H.pod(v);
 	H.pod(g.h_c_fitted);
 	H.vec(g.target_rms_mm);
-	H.mat(c.a);
-	H.mat(c.b);
+	if (!map_digests) {
+		H.mat(c.a);
+		H.mat(c.b);
+	} else {
+		H.vec(*map_digests); // the compact file's map blocks' CRC-32s
+	}
 	const CameraModel &m = c.camera;
 	H.pod(m.width);
 	H.pod(m.height);
@@ -398,9 +491,10 @@ void write_mat(cv::FileStorage &fs, const char *key, const cv::Mat &m)
 		fs << key << m;
 }
 
-} // namespace
-
-Status to_text(const Calibration &c, std::string &text)
+// The text form: every field of c, with the per-pixel maps when
+// maps_inline (the YAML file), without them for the compact file's header.
+// The one writer of the fields for both forms.
+Status write_text(const Calibration &c, bool maps_inline, uint64_t checksum, std::string &text)
 {
 	try {
 		cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::BASE64);
@@ -434,8 +528,10 @@ Status to_text(const Calibration &c, std::string &text)
 		write_doubles(fs, "model", std::vector<double>(c.reference.model.p, c.reference.model.p + 5));
 		fs << "model_uses_camera" << static_cast<int>(c.reference.model.uses_camera);
 		fs << "model_rms_percent" << c.reference.model_rms_percent;
-		write_mat(fs, "measured_q16", c.reference.measured_q16);
-		write_mat(fs, "coverage", c.reference.coverage);
+		if (maps_inline) {
+			write_mat(fs, "measured_q16", c.reference.measured_q16);
+			write_mat(fs, "coverage", c.reference.coverage);
+		}
 		fs << "}";
 		fs << "model" << "{";
 		fs << "type" << model_name(c.model);
@@ -445,8 +541,10 @@ Status to_text(const Calibration &c, std::string &text)
 		fs << "geometric_names" << "h_p h_c q X_p C_s A B u0 u1 axis_x axis_y ref_fit_rms_fringes";
 		fs << "h_c_fitted" << static_cast<int>(g.h_c_fitted);
 		write_doubles(fs, "geometric_target_rms_mm", g.target_rms_mm);
-		write_mat(fs, "a", c.a);
-		write_mat(fs, "b", c.b);
+		if (maps_inline) {
+			write_mat(fs, "a", c.a);
+			write_mat(fs, "b", c.b);
+		}
 		fs << "}";
 		const CameraModel &m = c.camera;
 		fs << "camera" << "{";
@@ -468,7 +566,7 @@ Status to_text(const Calibration &c, std::string &text)
 		fs << "phase_error_percent" << c.phase_error_percent;
 		fs << "}";
 		write_doubles(fs, "volume_mm", {c.volume_mm[0], c.volume_mm[1]});
-		fs << "checksum" << hex64(content_hash(c));
+		fs << "checksum" << hex64(checksum);
 		fs << kEndKey << kEndValue;
 		text = fs.releaseAndGetString();
 	} catch (const cv::Exception &e) {
@@ -477,10 +575,73 @@ Status to_text(const Calibration &c, std::string &text)
 	return Status::ok();
 }
 
+} // namespace
+
+Status to_text(const Calibration &c, std::string &text)
+{
+	return write_text(c, true, content_hash(c), text);
+}
+
+Status to_compact(const Calibration &c, std::string &bytes)
+{
+	const size_t n = size_t(c.width) * c.height;
+	if (n == 0 || c.height_px.size() != n)
+		return {Error::Internal, "calibration: no height map to write"};
+	std::vector<uint32_t> plane(n);
+	std::vector<uint64_t> digests;
+	std::string blocks;
+	for (int k = 0; k < 3; k++) {
+		for (size_t i = 0; i < n; i++) {
+			const fringe_height_px &p = c.height_px[i];
+			plane[i] = k == 0 ? p.ref_phase_q16 : static_cast<uint32_t>(k == 1 ? p.s_q30 : p.m_um);
+		}
+		std::string block(kNameLen, '\0');
+		block.replace(0, std::strlen(kMapNames[k]), kMapNames[k]);
+		put32(block, c.width);
+		put32(block, c.height);
+		put32(block, kCoding);
+		std::string data;
+		Status s = encode_plane(plane.data(), c.width, c.height, data);
+		if (!s)
+			return s;
+		put64(block, data.size());
+		const uint64_t crc = block_crc(block.data(), data.data(), data.size());
+		digests.push_back(crc);
+		put64(block, crc);
+		blocks += block;
+		blocks += data;
+	}
+	std::string text;
+	Status s = write_text(c, false, content_hash(c, &digests), text);
+	if (!s)
+		return s;
+	bytes.assign(kMagic, kMagicLen);
+	put32(bytes, kCompactLayout);
+	put32(bytes, static_cast<uint32_t>(text.size()));
+	bytes += text;
+	bytes += blocks;
+	bytes.append(kTrailer, kTrailerLen);
+	return Status::ok();
+}
+
+bool is_yaml_name(const std::string &path)
+{
+	auto ends = [&](const char *e) {
+		size_t n = std::strlen(e);
+		return path.size() > n && path.compare(path.size() - n, n, e) == 0;
+	};
+	return ends(".yaml") || ends(".yml");
+}
+
 Status save(const Calibration &c, const std::string &path)
 {
 	std::string text;
-	Status s = to_text(c, text);
+	const bool yaml = is_yaml_name(path);
+	if (yaml && (c.a.empty() || c.b.empty()))
+		return {Error::Calibration, "calibration " + path + ": not written: this calibration came from a compact "
+					    "file, which holds the library's fixed-point maps and not the model's a and "
+					    "b; it cannot be written as YAML (keep the compact file)"};
+	Status s = yaml ? to_text(c, text) : to_compact(c, text);
 	if (!s)
 		return s;
 	// Never write a file that its own loader refuses (a NaN out of a fit
@@ -489,6 +650,9 @@ Status save(const Calibration &c, const std::string &path)
 	Status v = load_from_string(text, back, c.width, c.height);
 	if (!v)
 		return {Error::Calibration, "calibration " + path + ": not written, it would not load back: " + v.message()};
+	if (back.height_px.size() != c.height_px.size() ||
+	    std::memcmp(back.height_px.data(), c.height_px.data(), c.height_px.size() * sizeof(fringe_height_px)) != 0)
+		return {Error::Internal, "calibration " + path + ": not written, its maps do not read back the same"};
 	return write_atomic_bytes(path, text).context("calibration " + path);
 }
 
@@ -525,31 +689,36 @@ bool all_finite(const cv::Mat &m)
 
 namespace {
 
-// The file's size limit follows from its camera: the per-pixel maps take
-// about 20 bytes per pixel (a, b as float, the reference phase as int32 and
-// its coverage byte: 13 bytes in base64 lines; 24.6 MB measured at
-// 1280 x 960), so 32 bytes per pixel and 4 MiB for the rest. The camera size is read from the head
-// of the file (camera_width, camera_height lines); a head without them gets
-// the limit of the largest frame (64 Mpx).
+// The file's size limit follows from its camera. The YAML file's per-pixel
+// maps take about 20 bytes per pixel (a, b as float, the reference phase as
+// int32 and its coverage byte: 13 bytes in base64 lines; 24.6 MB measured at
+// 1280 x 960), so 32 bytes per pixel; the compact file's three maps at most
+// zlib's bound on 12 bytes per pixel, so 13; and 4 MiB for the rest. The
+// camera size is read from the head of the file (camera_width,
+// camera_height lines); a head without them gets the limit of the largest
+// frame (64 Mpx).
 size_t size_limit(const std::string &path)
 {
 	const uint64_t max_px = uint64_t(1) << 26;
 	uint64_t px = max_px;
+	std::string head;
 	int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
 	if (fd >= 0) {
 		struct stat st;
-		char head[2048] = {0};
-		ssize_t n = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? read(fd, head, sizeof head - 1) : -1;
+		char b[2048];
+		ssize_t n = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? read(fd, b, sizeof b) : -1;
 		close(fd);
-		const char *w = n > 0 ? std::strstr(head, "\ncamera_width: ") : nullptr;
-		const char *h = n > 0 ? std::strstr(head, "\ncamera_height: ") : nullptr;
-		if (w && h) {
-			uint64_t cw = std::strtoull(w + 15, nullptr, 10), ch = std::strtoull(h + 16, nullptr, 10);
-			if (cw > 0 && ch > 0 && cw <= max_px && ch <= max_px && cw * ch <= max_px)
-				px = cw * ch;
-		}
+		if (n > 0)
+			head.assign(b, size_t(n));
 	}
-	return size_t(32 * px + (uint64_t(4) << 20));
+	size_t w = head.find("\ncamera_width: "), h = head.find("\ncamera_height: ");
+	if (w != std::string::npos && h != std::string::npos) {
+		uint64_t cw = std::strtoull(head.c_str() + w + 15, nullptr, 10);
+		uint64_t ch = std::strtoull(head.c_str() + h + 16, nullptr, 10);
+		if (cw > 0 && ch > 0 && cw <= max_px && ch <= max_px && cw * ch <= max_px)
+			px = cw * ch;
+	}
+	return size_t((is_compact(head) ? 13 : 32) * px + (uint64_t(4) << 20));
 }
 
 } // namespace
@@ -557,7 +726,8 @@ size_t size_limit(const std::string &path)
 Status load(const std::string &path, Calibration &cal, uint32_t ew, uint32_t eh)
 {
 	std::string text;
-	Status s = read_yaml_file(path, text, size_limit(path));
+	// Either form; the YAML text is vetted by the loader (check_yaml_text).
+	Status s = read_file_bytes(path, text, size_limit(path));
 	if (s.code() == Error::NotFound)
 		return {Error::NotFound, "calibration: cannot open " + path};
 	if (!s)
@@ -565,7 +735,13 @@ Status load(const std::string &path, Calibration &cal, uint32_t ew, uint32_t eh)
 	return load_from_string(text, cal, ew, eh).context(path);
 }
 
-Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, uint32_t eh)
+namespace {
+
+// Checks 1 to 5 of the text (the whole YAML file, or the compact file's
+// header) into c; checksum gets the stored one. The per-pixel maps are
+// required when maps_inline.
+Status parse_text(const std::string &text, Calibration &c, std::string &checksum, uint32_t ew, uint32_t eh,
+		  bool maps_inline)
 {
 	// 1. Complete? A file cut anywhere loses its last line.
 	{
@@ -581,8 +757,6 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 		if (!g)
 			return bad(g.message());
 	}
-	Calibration c;
-	std::string checksum;
 	try {
 		cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
 		if (!fs.isOpened())
@@ -772,8 +946,9 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 			return Status::ok();
 		};
 		Status s;
-		if (!(s = plane(c.a, CV_32FC1, "a", true)) || !(s = plane(c.b, CV_32FC1, "b", true)) ||
-		    !(s = plane(c.reference.measured_q16, CV_32SC1, "reference phase", !c.reference.compact)) ||
+		if (!(s = plane(c.a, CV_32FC1, "a", maps_inline)) || !(s = plane(c.b, CV_32FC1, "b", maps_inline)) ||
+		    !(s = plane(c.reference.measured_q16, CV_32SC1, "reference phase",
+				maps_inline && !c.reference.compact)) ||
 		    !(s = plane(c.reference.coverage, CV_8UC1, "reference coverage", false)))
 			return s;
 		uint32_t len = c.coding_length();
@@ -837,14 +1012,116 @@ Status load_from_string(const std::string &text, Calibration &out, uint32_t ew, 
 	} catch (const std::exception &e) {
 		return bad(std::string("the file is damaged (YAML: ") + e.what() + ")");
 	}
+	return Status::ok();
+}
 
-	// 6. Checksum.
-	std::string want = hex64(content_hash(c));
-	if (checksum != want)
-		return bad("checksum mismatch (file says " + (checksum.empty() ? std::string("nothing") : checksum) +
-			   ", content gives " + want + "): the file was altered or damaged");
-	Status s = c.build();
+// 6. The checksum.
+Status check_sum(const std::string &stored, uint64_t content, const std::string &where)
+{
+	std::string want = hex64(content);
+	if (stored == want)
+		return Status::ok();
+	return bad("checksum mismatch" + where + " (file says " + (stored.empty() ? std::string("nothing") : stored) +
+		   ", content gives " + want + "): the file was altered or damaged");
+}
+
+Status load_compact(const std::string &bytes, Calibration &out, uint32_t ew, uint32_t eh)
+{
+	// 1. Complete: the end marker, then every length inside the file.
+	if (bytes.size() < kPreamble + kTrailerLen ||
+	    bytes.compare(bytes.size() - kTrailerLen, kTrailerLen, kTrailer) != 0)
+		return bad("the file is truncated (" + std::to_string(bytes.size()) +
+			   " bytes, its end marker is missing)");
+	const uint64_t layout = get_le(&bytes[kMagicLen], 4), head = get_le(&bytes[kMagicLen + 4], 4);
+	if (layout != kCompactLayout)
+		return bad("compact file layout " + std::to_string(layout) + ", this program reads layout " +
+			   std::to_string(kCompactLayout) + ": calibrate again");
+	const size_t end = bytes.size() - kTrailerLen;
+	if (head > end - kPreamble)
+		return bad("the file is damaged: its header claims " + std::to_string(head) + " bytes, " +
+			   std::to_string(end - kPreamble) + " follow");
+	// 2 to 5: the header, by the YAML file's checks.
+	Calibration c;
+	std::string checksum;
+	Status s = parse_text(bytes.substr(kPreamble, head), c, checksum, ew, eh, false);
 	if (!s)
+		return s;
+	// The map blocks: names, sizes against the camera's, lengths against
+	// the file, each block's own checksum, then the header's over them all.
+	struct Block {
+		const char *name;
+		size_t at, size;
+	} blk[3];
+	std::vector<uint64_t> digests;
+	size_t at = kPreamble + head;
+	for (int k = 0; k < 3; k++) {
+		const std::string name = kMapNames[k];
+		if (end - at < kBlockHead)
+			return bad("the file is damaged: map " + name + " is missing");
+		const char *h = &bytes[at];
+		if (std::string(h, kNameLen) != name + std::string(kNameLen - name.size(), '\0'))
+			return bad("the file is damaged: map " + std::to_string(k + 1) + " is not " + name);
+		const uint64_t cols = get_le(h + kNameLen, 4), rows = get_le(h + kNameLen + 4, 4);
+		const uint64_t coding = get_le(h + kNameLen + 8, 4), size = get_le(h + kNameLen + 12, 8);
+		const uint64_t digest = get_le(h + kNameLen + 20, 8);
+		if (cols != c.width || rows != c.height)
+			return bad("wrong size: map " + name + " is " + std::to_string(cols) + "x" + std::to_string(rows) +
+				   ", expected " + std::to_string(c.width) + "x" + std::to_string(c.height));
+		if (coding != kCoding)
+			return bad("the file is damaged: map " + name + " has coding " + std::to_string(coding) +
+				   ", this program reads " + std::to_string(kCoding));
+		if (size > end - at - kBlockHead)
+			return bad("the file is damaged: map " + name + " claims " + std::to_string(size) + " bytes, " +
+				   std::to_string(end - at - kBlockHead) + " follow");
+		if (!(s = check_sum(hex64(digest), block_crc(h, h + kBlockHead, size), " in map " + name)))
+			return s;
+		digests.push_back(digest);
+		blk[k] = {kMapNames[k], at + kBlockHead, size};
+		at += kBlockHead + size;
+	}
+	if (at != end)
+		return bad("the file is damaged: " + std::to_string(end - at) + " bytes between its maps and its end");
+	if (!(s = check_sum(checksum, content_hash(c, &digests), "")))
+		return s;
+	// The maps: decoded into exactly the camera's pixels.
+	const size_t n = size_t(c.width) * c.height;
+	std::vector<uint32_t> plane(n);
+	c.height_px.resize(n);
+	for (int k = 0; k < 3; k++) {
+		s = decode_plane(reinterpret_cast<const uint8_t *>(&bytes[blk[k].at]), blk[k].size, c.width, c.height,
+				 plane.data());
+		if (!s)
+			return bad("map " + std::string(blk[k].name) + ": " + s.message());
+		for (size_t i = 0; i < n; i++) {
+			fringe_height_px &p = c.height_px[i];
+			if (k == 0)
+				p.ref_phase_q16 = plane[i];
+			else if (k == 1)
+				p.s_q30 = static_cast<int32_t>(plane[i]);
+			else
+				p.m_um = static_cast<int32_t>(plane[i]);
+		}
+	}
+	c.height_valid = 0;
+	for (const fringe_height_px &p : c.height_px)
+		c.height_valid += p.ref_phase_q16 != FRINGE_PHASE_INVALID;
+	if (c.height_valid == 0)
+		return bad("the height model is usable at no pixel");
+	c.build_rays();
+	out = std::move(c);
+	return Status::ok();
+}
+
+} // namespace
+
+Status load_from_string(const std::string &bytes, Calibration &out, uint32_t ew, uint32_t eh)
+{
+	if (is_compact(bytes))
+		return load_compact(bytes, out, ew, eh);
+	Calibration c;
+	std::string checksum;
+	Status s = parse_text(bytes, c, checksum, ew, eh, true);
+	if (!s || !(s = check_sum(checksum, content_hash(c), "")) || !(s = c.build()))
 		return s;
 	out = std::move(c);
 	return Status::ok();

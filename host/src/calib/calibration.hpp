@@ -12,6 +12,14 @@
 // marker. Loading checks, in order: the file is complete (end marker),
 // format, version, camera size, array sizes, finiteness, ranges, checksum;
 // each failure has its own message and Error::Calibration.
+//
+// The compact file (docs/FORMATS.md, "Calibration file"; any name but *.yaml, *.yml,
+// by convention *.fcal): a magic, the same text without the four per-pixel
+// maps (one writer for both), then the maps the library's height stage
+// consumes (struct fringe_height_px: ref_phase_q16, s_q30, m_um) losslessly
+// compressed (io/plane_codec.hpp), so it gives the YAML file's heights bit
+// for bit at under 4 bytes per pixel. Its checksum covers the text's fields
+// and the blocks' own checksums. The loader tells the forms by the magic.
 #pragma once
 
 #include <cstdint>
@@ -82,9 +90,11 @@ struct Calibration {
 
 	// Reference phase of the pixel in fringes (NaN where unknown).
 	cv::Mat reference_fringes() const;
-	// Builds height_px from the reference and a, b. Error::Calibration when
-	// no pixel can be used.
+	// Builds height_px from the reference and a, b, then the rays.
+	// Error::Calibration when no pixel can be used.
 	Status build();
+	// ray_xy from the camera model.
+	void build_rays();
 	// The libfringe height map view over height_px.
 	fringe_height_map height_map() const;
 	uint32_t coding_length() const
@@ -121,17 +131,23 @@ Status check_frame(const Calibration &cal, const ScanResult &result);
 // many pixels outside the volume).
 Status apply(const Calibration &cal, ScanResult &result);
 
-// The file.
-uint64_t content_hash(const Calibration &cal);
+// The file. The checksum: of the YAML file without map_digests, of the
+// compact file with its map blocks' checksums in place of the four maps.
+uint64_t content_hash(const Calibration &cal, const std::vector<uint64_t> *map_digests = nullptr);
 // The file's bytes, unchecked (for tests and fuzzers that make damaged files).
 Status to_text(const Calibration &cal, std::string &text);
-// to_text, then load_from_string (a calibration its own loader would refuse,
-// for example with a NaN out of a fit, is Error::Calibration and not
-// written), then write_atomic_bytes.
+// The compact file's bytes (needs height_px, from build() or a load).
+Status to_compact(const Calibration &cal, std::string &bytes);
+// Whether save() writes path as YAML (*.yaml, *.yml) rather than compact.
+bool is_yaml_name(const std::string &path);
+// to_text or to_compact by the name, then load_from_string (a calibration
+// its own loader would refuse, for example with a NaN out of a fit, is
+// Error::Calibration and not written), then write_atomic_bytes. A
+// calibration loaded from a compact file has no a and b: not written as YAML.
 Status save(const Calibration &cal, const std::string &path);
 // expect_width/height: the camera's frame size (0 = do not check).
 Status load(const std::string &path, Calibration &cal, uint32_t expect_width = 0, uint32_t expect_height = 0);
-// The same from the file's bytes (for tests and fuzzers).
+// The same from the file's bytes, either form (for tests and fuzzers).
 Status load_from_string(const std::string &bytes, Calibration &cal, uint32_t expect_width = 0,
 			uint32_t expect_height = 0);
 
