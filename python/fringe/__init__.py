@@ -1,7 +1,7 @@
 """libfringe from Python: single-frame 3D scanning from De Bruijn colour-coded fringes.
 
     import fringe
-    cal = fringe.Calibration.load("calib.yaml")
+    cal = fringe.Calibration.load("calib.fcal")  # or a calib.yaml
     r = cal.decode(frame)            # (H, W, 3) uint8 RGB; bgr=True for OpenCV frames
     r.height, r.points, r.mask, r.phase, r.quality, r.colour   # numpy views, no copies
 

@@ -74,6 +74,17 @@ def same_bits(a, b):
         np.array_equal(a.view(np.uint8), b.view(np.uint8))
 
 
+def test_compact_calibration_gives_the_same_heights(scan, decoded):
+    """The compact file converted from the YAML one: the same heights and points, bit for bit."""
+    cal, frame, r = decoded
+    run("calibrate", "--convert", str(scan / "calib.yaml"), "--out", str(scan / "calib.fcal"))
+    assert os.path.getsize(scan / "calib.fcal") * 3 < os.path.getsize(scan / "calib.yaml")
+    compact = fringe.Calibration.load(str(scan / "calib.fcal"))
+    assert (compact.width, compact.height, compact.model) == (cal.width, cal.height, cal.model)
+    rc = compact.decode(frame)
+    assert same_bits(rc.height, r.height) and same_bits(rc.points, r.points) and rc.valid == r.valid
+
+
 def test_version_is_the_commands():
     out = subprocess.run([FRINGE, "--version"], check=True, capture_output=True, text=True).stdout
     assert re.match(r"\d+\.\d+\.\d+$", fringe.__version__)

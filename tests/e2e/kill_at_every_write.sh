@@ -46,6 +46,8 @@ done
 # (the fan blade stands above the volume that planes at 10 and 20 mm give by default)
 "$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10,plane_20.yaml=20 --volume -20,120 \
 	--out cal.yaml || die calibrate
+# calibrate is run writing the compact form (its default name, calib.fcal).
+"$FRINGE" calibrate --quiet --convert cal.yaml --out cal.fcal || die "calibrate --convert"
 "$FRINGE" pattern --quiet --out pat || die pattern
 "$FRINGE" sim --quiet --scene cuboid_beam.yaml --pattern pat/pattern.png --seed 1 --out a || die "sim a"
 "$FRINGE" sim --quiet --scene fan_blade.yaml --pattern pat/pattern.png --seed 2 --out b || die "sim b"
@@ -58,9 +60,9 @@ old_decode() { rm -rf out && "$FRINGE" decode --quiet --calib cal.yaml $OUTS --o
 run_decode() { "$FRINGE" decode --quiet --calib cal.yaml $OUTS --out out/r fb/frame.png; }
 old_scan() { rm -rf out && "$FRINGE" scan --quiet --scene cuboid_beam.yaml --calib cal.yaml $OUTS --out out/r; }
 run_scan() { "$FRINGE" scan --quiet --scene fan_blade.yaml --calib cal.yaml $OUTS --out out/r; }
-old_calibrate() { rm -rf out && mkdir out && cp cal.yaml out/cal.yaml; }
+old_calibrate() { rm -rf out && mkdir out && cp cal.fcal out/cal.fcal; }
 run_calibrate() {
-	"$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10 --out out/cal.yaml
+	"$FRINGE" calibrate --quiet --reference plane_0.yaml --targets plane_10.yaml=10 --out out/cal.fcal
 }
 old_stream() { rm -rf out && "$FRINGE" stream --quiet --scene cuboid_beam.yaml --calib cal.yaml --frames 1 --out out --latest; }
 run_stream() { "$FRINGE" stream --quiet --scene fan_blade.yaml --calib cal.yaml --frames 3 --out out --latest; }
@@ -79,9 +81,9 @@ check_target() {
 	stream)
 		got=$($CHECK out/latest) || { echo "$got"; return 1; } ;;
 	calibrate)
-		[ -f out/cal.yaml ] || { echo "no calibration file"; return 1; }
-		if ! cmp -s out/cal.yaml cal.yaml || [ "$rc" = 0 ]; then
-			"$FRINGE" decode --quiet --calib out/cal.yaml --outputs tiff --out "$T/load" fa/frame.png ||
+		[ -f out/cal.fcal ] || { echo "no calibration file"; return 1; }
+		if ! cmp -s out/cal.fcal cal.fcal || [ "$rc" = 0 ]; then
+			"$FRINGE" decode --quiet --calib out/cal.fcal --outputs tiff --out "$T/load" fa/frame.png ||
 				{ echo "the calibration file does not load"; return 1; }
 			rm -rf "$T/load"
 		fi ;;
