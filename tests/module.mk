@@ -202,6 +202,17 @@ bench: $(BENCH_BIN)
 		text=$$(aarch64-linux-gnu-size -t $(A64_LIB_DIR)/libfringe.a | awk 'END {print $$1}'); fi; \
 	$(BENCH_BIN) --text-aarch64 $$text $(BENCH_ARGS)
 
+CALIB_LOAD_BIN := $(B)/tests/bench/bench_calib_load
+$(CALIB_LOAD_BIN): $(B)/tests/bench/bench_calib_load.o $(PLATFORM_AS) $(HOST_A) $(LIB_A)
+	$(call say,LD,$@)
+	$(Q)$(CXX) $(LDFLAGS_SAN) -o $@ $< $(HOST_LINK)
+
+## bench-calib: calibration file size and load time, YAML and compact, 1280x960 and 4056x3040 (minutes; SIZES, RUNS, OUT)
+bench-calib: $(FRINGE_BIN) $(CALIB_LOAD_BIN)
+	$(Q)FRINGE=$(abspath $(FRINGE_BIN)) LOADER=$(abspath $(CALIB_LOAD_BIN)) OUT=$(or $(OUT),out/bench-calib) \
+		$(if $(SIZES),SIZES="$(SIZES)") $(if $(RUNS),RUNS=$(RUNS)) bash tests/bench/calib_files.sh
+.PHONY: bench-calib
+
 # Coverage, mean-abs, gross, wrong-order rate and worst pixel per scene and over the random set.
 ## bench-accuracy: accuracy on the harder sim head, thesis scenes + N=50 random ones (QUICK=1: 3; SEED, OUT)
 bench-accuracy: $(FRINGE_BIN)
@@ -243,4 +254,4 @@ emulated-head:
 # header dependencies of the fuzz targets and the benchmark (without them a
 # changed header left their objects stale)
 -include $(FUZZ_NAMES:%=$(B)/tests/fuzz/%.d) $(B)/tests/fuzz/replay_main.d $(B)/tests/bench/bench_decode.d \
-	$(B)/tests/bench/opencv_hsv.d
+	$(B)/tests/bench/opencv_hsv.d $(B)/tests/bench/bench_calib_load.d
