@@ -62,9 +62,9 @@ options:
   --camera-scale F          simulated camera resolution factor, 0.25..1 (default 1)
   --colour-stage on|off     the decoder's colour stage for coloured surfaces (default off: on
                             white scenes it still makes a few wrong fringe orders, see README)
-  --out FILE                the calibration file: compact (about 3 bytes per pixel, loads in a
-                            fraction of a second; name it *.fcal), or YAML text when FILE ends
-                            in .yaml or .yml (about 20 bytes per pixel, seconds per megapixel)
+  --out FILE                the calibration file: compact binary (name it *.fcal; 5 to 6 bytes
+                            per pixel, loads about 8 times faster), or YAML text when FILE ends
+                            in .yaml or .yml (about 20 bytes per pixel); the same heights
   --convert OLD             no calibration: load the calibration file OLD (either form) and write
                             it to --out (YAML to compact; a compact file holds no a, b for YAML)
 
