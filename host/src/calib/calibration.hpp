@@ -18,7 +18,7 @@
 // maps (one writer for both), then the maps the library's height stage
 // consumes (struct fringe_height_px: ref_phase_q16, s_q30, m_um) losslessly
 // compressed (io/plane_codec.hpp), so it gives the YAML file's heights bit
-// for bit at under 4 bytes per pixel. Its checksum covers the text's fields
+// for bit at about a quarter of its size. Its checksum covers the text's fields
 // and the blocks' own checksums. The loader tells the forms by the magic.
 #pragma once
 
