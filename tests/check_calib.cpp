@@ -596,10 +596,14 @@ static std::string with_block(const std::string &b, int k, const std::string &da
 		dig.push_back(le(out, block_at(out, i) + 28, 8));
 	char hex[17];
 	std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(content_hash(cal, &dig)));
+	// The value quoted (OpenCV quotes it only when it starts like a number),
+	// and the header's length to fit.
 	size_t p = out.find("\nchecksum: ");
 	ck_assert(p != std::string::npos && p < kPre + le(out, 13, 4));
-	size_t q = out.find_first_of("0123456789abcdef", p + 11);
-	out.replace(q, 16, hex);
+	const size_t e = out.find('\n', p + 1);
+	const std::string line = "\nchecksum: \"" + std::string(hex) + "\"";
+	set_le(out, 13, 4, le(out, 13, 4) + line.size() - (e - p));
+	out.replace(p, e - p, line);
 	return out;
 }
 
