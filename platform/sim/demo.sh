@@ -33,7 +33,7 @@ pviews=$(ls $S/projector/board_*.yaml | paste -sd, -)
 "$fringe" calibrate --reference $S/plane_0.yaml --camera "$out/camera.yaml" --projector-views "$pviews" \
 	--targets $S/plane_10.yaml=10,$S/plane_20.yaml=20,$S/plane_30.yaml=30,$S/plane_40.yaml=40 \
 	--pattern "$out/pattern/pattern.yaml" --profile "$out/compensation/profile.yaml" \
-	--verify $S/gauge_block.yaml --out "$out/calib.yaml" --json > "$out/calibration.json"
+	--verify $S/gauge_block.yaml --out "$out/calib.fcal" --json > "$out/calibration.json"
 
 # The colour stage (opt-in: on white scenes it still makes a few wrong fringe
 # orders) for the coloured scenes: the same calibration with it on.
@@ -44,7 +44,7 @@ if [ -n "$colour_scenes" ]; then
 	"$fringe" calibrate --quiet --reference $S/plane_0.yaml --camera "$out/camera.yaml" \
 		--targets $S/plane_10.yaml=10,$S/plane_20.yaml=20,$S/plane_30.yaml=30,$S/plane_40.yaml=40 \
 		--pattern "$out/pattern/pattern.yaml" --profile "$out/compensation/profile.yaml" \
-		--colour-stage on --out "$out/calib_colour.yaml"
+		--colour-stage on --out "$out/calib_colour.fcal"
 fi
 
 # The camera calibration against the simulator's camera, and the lateral
@@ -73,8 +73,8 @@ for sc in $scenes; do
 	# (A result folder is replaced as a whole; one of an older demo, without
 	# the summary.json manifest, would be refused.)
 	[ -f "$out/$sc/summary.json" ] && ! grep -q '"format":"fringe-result"' "$out/$sc/summary.json" && rm -rf "$out/$sc"
-	cal="$out/calib.yaml"
-	[[ " $colour_scenes " == *" $sc "* ]] && cal="$out/calib_colour.yaml"
+	cal="$out/calib.fcal"
+	[[ " $colour_scenes " == *" $sc "* ]] && cal="$out/calib_colour.fcal"
 	"$fringe" scan --board sim --scene $S/$sc.yaml --calib "$cal" --out "$out/$sc" \
 		--outputs all --profile "row:480;col:640" --eval --json > "$out/$sc.json"
 	rows+=("$(grep -o '"accuracy":{[^}]*}' "$out/$sc.json" | sed 's/^"accuracy"://')")
@@ -114,6 +114,6 @@ printf '%-40s %10.4f\n' "column residual RMS px" "$(val "$pr" rms_px)" "focal er
 	"principal point (column) error px" "$(val "$pr" c_error_px)" "centre error mm (off its line)" "$(val "$pr" centre_error_mm)" \
 	"rotation error deg" "$(val "$pr" rotation_error_deg)" "axis tilt vs plane normal deg" "$(val "$pr" tilt_deg)" \
 	"  true tilt deg" "$(val "$pr" true_tilt_deg)" "geometric vs per-pixel, planes, RMS mm" "$(val "$pr" geometric_vs_per_pixel_mm)"
-printf '\nresults in %s: camera.yaml, camera.json, camera/ (corners, residuals), calib.yaml, projector.json,\ncalib_colour.yaml (colour stage on: the coloured scenes), compensation/ (pattern, phase_error.png), and per scene\n' "$out"
+printf '\nresults in %s: camera.yaml, camera.json, camera/ (corners, residuals), calib.fcal, projector.json,\ncalib_colour.fcal (colour stage on: the coloured scenes), compensation/ (pattern, phase_error.png), and per scene\n' "$out"
 printf 'height.png, height.tiff, mask.png, cloud.ply, preview.png, profile_*.csv/png, report.png and the\n'
 printf 'summary.json manifest; <scene>.json is the scan'"'"'s summary, accuracy.json holds the table above.\n'
