@@ -47,6 +47,9 @@
 #define DEFAULT_LIFT_U8 115     /* 0.45 */
 #define DEFAULT_GAIN_MAX_Q4 128 /* 8.0 */
 #define DEFAULT_VAL_MIN 24
+/* A channel below this fraction of the strongest (of 256: 0.85) makes the
+ * colour saturated (S > 0.15): it needs a dim fringe of its own to stay. */
+#define COLOUR_U8 218u
 
 /* Blocks of BLOCK px (0.8 of the default camera period): the reflectance is estimated per block, which costs
  * one comparison per pixel and channel; the windows are whole blocks. */
@@ -114,8 +117,10 @@ static uint32_t blocks_of(uint32_t len)
 size_t fringe__colour_workspace(uint32_t len)
 {
 	/* block maxima, prefix, suffix (nb each), R and the higher side (3 nb
-	 * each), the side flags (nb), then the gains (3 nb, u16) */
-	return FRINGE__ALIGN8(10u * (size_t)blocks_of(len)) + 6u * (size_t)blocks_of(len);
+	 * each), the side flags, the thresholds (nb each), the half blocks'
+	 * maxima (6 nb), the distances to a faint fringe on each side (3 nb
+	 * each), then the gains (3 nb, u16) */
+	return FRINGE__ALIGN8(23u * (size_t)blocks_of(len)) + 6u * (size_t)blocks_of(len);
 }
 
 /* One channel from its block maxima e (nb): the one-sided window peaks, w
@@ -157,13 +162,134 @@ static void channel_peaks(const uint8_t *e, uint32_t nb, uint32_t w, uint32_t h,
 	}
 }
 
+/* The largest of q[i0..i1]. */
+static uint32_t span_max(const uint8_t *q, uint32_t i0, uint32_t i1)
+{
+	uint32_t m = 0;
+
+	for (; i0 <= i1; i0++)
+		m = FRINGE__MAX(m, q[i0]);
+	return m;
+}
+
+/* The brighter V (vh: the half blocks', 2 nb) of the 24 px on each side of
+ * the span centred on half block i: its neighbouring fringes; 0 when one
+ * side is dark (below half of val_min: the span is the edge of a shadow)
+ * or beyond the line. */
+static uint32_t light_beside(const uint8_t *vh, uint32_t nb, uint32_t i, uint32_t val_min)
+{
+	uint32_t l, r;
+
+	if (i < 4u || i + 4u >= 2u * nb)
+		return 0;
+	l = span_max(vh, i - 4u, i - 2u);
+	r = span_max(vh, i + 2u, i + 4u);
+	return 2u * FRINGE__MIN(l, r) >= val_min ? FRINGE__MAX(l, r) : 0u;
+}
+
+/* The reflectance of the blocks (r: RGB planes of nb) to each pixel of
+ * refl (RGB, 3 len), when not NULL. */
+static void write_refl(const uint8_t *r, uint32_t nb, uint32_t len, uint8_t *refl)
+{
+	uint32_t b, j;
+
+	if (!refl)
+		return;
+	for (b = 0; b < nb; b++) {
+		uint8_t v0 = r[b], v1 = r[nb + b], v2 = r[2u * nb + b];
+		uint32_t j1 = FRINGE__MIN((b + 1u) * BLOCK, len);
+
+		for (j = b * BLOCK; j < j1; j++) {
+			refl[3u * j] = v0;
+			refl[3u * j + 1u] = v1;
+			refl[3u * j + 2u] = v2;
+		}
+	}
+}
+
+/* Distance in blocks from each block to the nearest faint one at or before
+ * it (d[b] of a faint block is 0), saturating at 255; dir -1 from the end. */
+static void faint_distance(const uint8_t *faint, uint32_t nb, uint8_t *d, int dir)
+{
+	uint32_t i, b, run = 255u;
+
+	for (i = 0; i < nb; i++) {
+		b = dir > 0 ? i : nb - 1u - i;
+		run = faint[b] ? 0u : FRINGE__MIN(run + 1u, 255u);
+		d[b] = (uint8_t)run;
+	}
+}
+
+/* The strongest lit channel's reflectance of block b. */
+static uint32_t block_rmax(const struct fringe_colour_stage *cs, const uint8_t *r, uint32_t nb, uint32_t b)
+{
+	uint32_t c, m = 0;
+
+	for (c = 0; c < 3; c++)
+		if (cs->lit[c])
+			m = FRINGE__MAX(m, r[(size_t)c * nb + b]);
+	return m;
+}
+
+/* The faint fringes of each channel below the thresholds t (per block):
+ * a span of 3 half blocks (24 px, 1.2 periods at 20 px) whose V (vh) stays
+ * below t, above half of val_min (a shadow's noise), with light on both
+ * sides (light_beside) and, when rel_u8 is not 0, below rel_u8 / 256 of
+ * the brighter side, is a fringe of the channels that reach half its V
+ * there (hc). dl, dr (3 nb each): each block's distance in blocks to the
+ * nearest faint fringe of c before and after it; e: nb of scratch.
+ * Returns false when there is none. */
+static bool mark_faint(const struct fringe_colour_stage *cs, const uint8_t *vh, const uint8_t *hc, const uint8_t *t,
+		       uint32_t rel_u8, uint32_t nb, uint8_t *e, uint8_t *dl, uint8_t *dr)
+{
+	uint32_t b, i, c;
+	bool any = false;
+
+	for (b = 0; b < nb; b++) {
+		uint8_t f[3] = {0, 0, 0};
+
+		for (i = 2u * b; i < 2u * b + 2u; i++) {
+			uint32_t i0 = i > 0 ? i - 1u : i, i1 = i + 1u < 2u * nb ? i + 1u : i, v = span_max(vh, i0, i1), side;
+
+			if (v >= t[b] || 2u * v < cs->val_min)
+				continue;
+			side = light_beside(vh, nb, i, cs->val_min);
+			if (side == 0 || (rel_u8 && 256u * v >= rel_u8 * side))
+				continue;
+			for (c = 0; c < 3; c++)
+				f[c] = (uint8_t)(f[c] || 2u * span_max(hc + (size_t)c * 2u * nb, i0, i1) >= v);
+		}
+		for (c = 0; c < 3; c++) {
+			dl[(size_t)c * nb + b] = f[c];
+			any = any || f[c];
+		}
+	}
+	if (any)
+		for (c = 0; c < 3; c++) {
+			memcpy(e, dl + (size_t)c * nb, nb);
+			faint_distance(e, nb, dl + (size_t)c * nb, 1);
+			faint_distance(e, nb, dr + (size_t)c * nb, -1);
+		}
+	return any;
+}
+
+/* A faint fringe of c lies within c's window of block b. */
+static bool faint_near(const struct fringe_colour_stage *cs, const uint8_t *dl, const uint8_t *dr, uint32_t nb,
+		       uint32_t b, uint32_t c)
+{
+	return FRINGE__MIN(dl[(size_t)c * nb + b], dr[(size_t)c * nb + b]) <= (cs->window[c] + BLOCK - 1u) / BLOCK;
+}
+
 bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *src, uint32_t step, uint32_t ri,
 			 uint32_t bi, uint32_t len, uint32_t sat, uint8_t *ws, uint8_t *lifted_rgb, uint8_t *refl_rgb)
 {
-	uint32_t nb = blocks_of(len), idx[3], c, j, b;
+	uint32_t nb = blocks_of(len), idx[3], c, j, b, i;
 	uint8_t *e = ws, *pre = ws + nb, *suf = ws + 2u * nb, *r = ws + 3u * nb, *hi = ws + 6u * nb, *near = ws + 9u * nb;
-	uint16_t *g = (uint16_t *)(void *)(ws + FRINGE__ALIGN8(10u * (size_t)nb));
-	bool lift = false;
+	uint8_t *thr = ws + 10u * nb, *hc = ws + 11u * nb, *dl = ws + 17u * nb, *dr = ws + 20u * nb;
+	uint16_t *g = (uint16_t *)(void *)(ws + FRINGE__ALIGN8(23u * (size_t)nb));
+	uint8_t *vh = pre; /* 2 nb: pre and suf */
+	uint8_t *ths = near; /* free after the sides */
+	bool lift = false, any, tinted = false;
 	const uint8_t *p;
 
 	idx[0] = ri;
@@ -172,18 +298,26 @@ bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *sr
 	/* block maxima of the three channels in one pass, over every other
 	 * pixel (a fringe's peak is at least 8 px wide at 16 px per period and
 	 * more: within 1 px of it the intensity is within 2.4 % of the top);
-	 * r holds them (RGB planes) until the windows */
+	 * r holds them (RGB planes) until the windows, hc the white-balanced
+	 * maxima of each half block (8 px; RGB planes of 2 nb) */
 	for (b = 0; b < nb; b++) {
-		uint32_t m0 = 0, m1 = 0, m2 = 0, j1 = FRINGE__MIN((b + 1u) * BLOCK, len);
+		uint32_t m[2][3] = {{0, 0, 0}, {0, 0, 0}}, j1 = FRINGE__MIN((b + 1u) * BLOCK, len), h, jh;
 
-		for (j = b * BLOCK, p = src + (size_t)j * step; j < j1; j += 2u, p += 2u * (size_t)step) {
-			m0 = FRINGE__MAX(m0, p[ri]);
-			m1 = FRINGE__MAX(m1, p[1]);
-			m2 = FRINGE__MAX(m2, p[bi]);
+		for (h = 0, j = b * BLOCK; h < 2u; h++) {
+			jh = FRINGE__MIN(b * BLOCK + (h + 1u) * (BLOCK / 2u), j1);
+			for (p = src + (size_t)j * step; j < jh; j += 2u, p += 2u * (size_t)step) {
+				m[h][0] = FRINGE__MAX(m[h][0], p[ri]);
+				m[h][1] = FRINGE__MAX(m[h][1], p[1]);
+				m[h][2] = FRINGE__MAX(m[h][2], p[bi]);
+			}
 		}
-		r[b] = (uint8_t)FRINGE__MIN((m0 * cs->wb_q12[0] + 2048u) >> 12, 255u);
-		r[nb + b] = (uint8_t)FRINGE__MIN((m1 * cs->wb_q12[1] + 2048u) >> 12, 255u);
-		r[2u * nb + b] = (uint8_t)FRINGE__MIN((m2 * cs->wb_q12[2] + 2048u) >> 12, 255u);
+		for (h = 0; h < 2u; h++)
+			for (c = 0; c < 3; c++) {
+				m[h][c] = FRINGE__MIN((m[h][c] * cs->wb_q12[c] + 2048u) >> 12, 255u);
+				hc[(size_t)c * 2u * nb + 2u * b + h] = (uint8_t)m[h][c];
+			}
+		for (c = 0; c < 3; c++)
+			r[(size_t)c * nb + b] = (uint8_t)FRINGE__MAX(m[0][c], m[1][c]);
 	}
 	memset(near, 0, nb);
 	for (c = 0; c < 3; c++) {
@@ -201,36 +335,60 @@ bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *sr
 		if (near[b] & 7u)
 			for (c = 0; c < 3; c++)
 				r[(size_t)c * nb + b] = hi[(size_t)c * nb + b];
-	/* the gains of each block */
+	/* Per block its lift threshold thr (lift times its strongest channel;
+	 * 0 when too dark to lift) and its colour threshold ths (0.85 of it: a
+	 * weaker channel makes the colour saturated, S > 0.15). */
 	for (b = 0; b < nb; b++) {
-		uint32_t rc[3], rmax = 0, thr;
+		uint32_t rmax = block_rmax(cs, r, nb, b);
+
+		thr[b] = (uint8_t)(rmax >= cs->val_min ? (rmax * cs->lift_u8 + 128u) >> 8 : 0u);
+		ths[b] = (uint8_t)((rmax * COLOUR_U8 + 128u) >> 8);
+		for (c = 0; c < 3; c++)
+			if (cs->lit[c] && r[(size_t)c * nb + b] < ths[b])
+				tinted = true;
+	}
+	if (!tinted) { /* every block balanced (a white or grey line): nothing to lift */
+		write_refl(r, nb, len, refl_rgb);
+		return false;
+	}
+	/* V of each half block (into pre and suf, 2 nb, free after the windows) */
+	for (i = 0; i < 2u * nb; i++)
+		vh[i] = (uint8_t)FRINGE__MAX(FRINGE__MAX(hc[i], hc[2u * nb + i]), hc[4u * nb + i]);
+	/* the gains: only a channel with a faint fringe of its own in its window */
+	any = mark_faint(cs, vh, hc, thr, 0, nb, e, dl, dr);
+	for (b = 0; b < nb; b++) {
+		/* a block in a shadow (its V at noise level) lifts nothing */
+		uint32_t vb = FRINGE__MAX(vh[2u * b], vh[2u * b + 1u]);
 
 		for (c = 0; c < 3; c++) {
-			rc[c] = r[(size_t)c * nb + b];
-			if (cs->lit[c])
-				rmax = FRINGE__MAX(rmax, rc[c]);
-		}
-		thr = (rmax * cs->lift_u8 + 128u) >> 8;
-		for (c = 0; c < 3; c++) {
-			uint32_t gc = 256u;
+			uint32_t gc = 256u, rc = r[(size_t)c * nb + b];
 
-			if (cs->lit[c] && rmax >= cs->val_min && rc[c] < thr)
-				gc = FRINGE__MIN((thr << 8) / FRINGE__MAX(rc[c], 1u), cs->gain_max_q8);
+			if (any && cs->lit[c] && rc < thr[b] && 2u * vb >= cs->val_min && faint_near(cs, dl, dr, nb, b, c))
+				gc = FRINGE__MIN(((uint32_t)thr[b] << 8) / FRINGE__MAX(rc, 1u), cs->gain_max_q8);
 			g[3u * b + c] = (uint16_t)gc;
 			lift = lift || gc != 256u;
 		}
 	}
-	if (refl_rgb)
-		for (b = 0; b < nb; b++) {
-			uint8_t v0 = r[b], v1 = r[nb + b], v2 = r[2u * nb + b];
-			uint32_t j1 = FRINGE__MIN((b + 1u) * BLOCK, len);
+	/* the colour of a block not lifted: a channel below ths takes the higher
+	 * of its two windows (both sides: more of its fringes), and still below
+	 * ths without a dim fringe of its own (below ths and 0.85 of a
+	 * neighbouring fringe: not shading) in its window it is as
+	 * strong as the strongest: its windows missed its fringes */
+	any = mark_faint(cs, vh, hc, ths, COLOUR_U8, nb, e, dl, dr);
+	for (b = 0; b < nb; b++) {
+		uint32_t rmax = block_rmax(cs, r, nb, b);
 
-			for (j = b * BLOCK; j < j1; j++) {
-				refl_rgb[3u * j] = v0;
-				refl_rgb[3u * j + 1u] = v1;
-				refl_rgb[3u * j + 2u] = v2;
-			}
+		for (c = 0; c < 3; c++) {
+			uint8_t *rc = r + (size_t)c * nb + b;
+
+			if (!cs->lit[c] || g[3u * b + c] != 256u || *rc >= ths[b])
+				continue;
+			*rc = (uint8_t)FRINGE__MIN(FRINGE__MAX(*rc, hi[(size_t)c * nb + b]), rmax);
+			if (*rc < ths[b] && !(any && faint_near(cs, dl, dr, nb, b, c)))
+				*rc = (uint8_t)rmax;
 		}
+	}
+	write_refl(r, nb, len, refl_rgb);
 	if (!lift)
 		return false;
 	for (j = 0, p = src; j < len; j++, p += step) {
@@ -267,9 +425,11 @@ void fringe__colour(const struct fringe_decoder *dec, struct fringe__line *line)
 		o = line->index;
 		istep = c->width;
 	}
+	if (refl && istep == 1) /* the surface's line is contiguous: written in place */
+		refl = line->out->surface_rgb + 3u * o;
 	line->lifted = fringe__colour_line(&dec->colour, p, step, ri, 2u - ri, len, c->saturation_max, line->colour_ws,
 					   line->lifted_rgb, refl);
-	if (!refl)
+	if (!refl || istep == 1)
 		return;
 	for (j = 0; j < len; j++, o += istep) {
 		uint8_t *q = line->out->surface_rgb + 3u * o;

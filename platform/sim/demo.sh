@@ -34,18 +34,6 @@ log "calibrate: reference plane, planes at 10, 20, 30, 40 mm; verify on the 25 m
 	--pattern "$out/pattern/pattern.yaml" --profile "$out/compensation/profile.yaml" \
 	--verify $S/gauge_block.yaml --out "$out/calib.yaml" --json > "$out/calibration.json"
 
-# The colour stage (opt-in: on white scenes it still makes a few wrong fringe
-# orders) for the coloured scenes: the same calibration with it on.
-colour_scenes=
-for sc in $scenes; do [[ " $split " == *" $sc "* ]] && colour_scenes+=" $sc"; done
-if [ -n "$colour_scenes" ]; then
-	log "calibrate: the same, with the colour stage on, for$colour_scenes"
-	"$fringe" calibrate --quiet --reference $S/plane_0.yaml --camera "$out/camera.yaml" \
-		--targets $S/plane_10.yaml=10,$S/plane_20.yaml=20,$S/plane_30.yaml=30,$S/plane_40.yaml=40 \
-		--pattern "$out/pattern/pattern.yaml" --profile "$out/compensation/profile.yaml" \
-		--colour-stage on --out "$out/calib_colour.yaml"
-fi
-
 # The camera calibration against the simulator's camera, and the lateral
 # accuracy of the gauge block's cloud with the calibrated camera.
 cj=$(cat "$out/camera_calibration.json")
@@ -62,9 +50,7 @@ for sc in $scenes; do
 	# (A result folder is replaced as a whole; one of an older demo, without
 	# the summary.json manifest, would be refused.)
 	[ -f "$out/$sc/summary.json" ] && ! grep -q '"format":"fringe-result"' "$out/$sc/summary.json" && rm -rf "$out/$sc"
-	cal="$out/calib.yaml"
-	[[ " $colour_scenes " == *" $sc "* ]] && cal="$out/calib_colour.yaml"
-	"$fringe" scan --board sim --scene $S/$sc.yaml --calib "$cal" --out "$out/$sc" \
+	"$fringe" scan --board sim --scene $S/$sc.yaml --calib "$out/calib.yaml" --out "$out/$sc" \
 		--outputs all --profile "row:480;col:640" --eval --json > "$out/$sc.json"
 	rows+=("$(grep -o '"accuracy":{[^}]*}' "$out/$sc.json" | sed 's/^"accuracy"://')")
 done
@@ -97,6 +83,6 @@ cam=$(cat "$out/camera.json")
 printf '\ncamera calibration from %s board views against the simulated camera\n' "$(val "$cam" views)"
 printf '%-28s %10.4f\n' "reprojection RMS px" "$(val "$cam" rms_px)" "focal error %" "$(val "$cam" focal_error_percent)" \
 	"principal point error px" "$(val "$cam" principal_point_error_px)" "lateral RMS mm (gauge block)" "$(val "$cam" lateral_rms_mm)"
-printf '\nresults in %s: camera.yaml, camera.json, camera/ (corners, residuals), calib.yaml,\ncalib_colour.yaml (colour stage on: the coloured scenes), compensation/ (pattern, phase_error.png), and per scene\n' "$out"
+printf '\nresults in %s: camera.yaml, camera.json, camera/ (corners, residuals), calib.yaml,\ncompensation/ (pattern, phase_error.png), and per scene\n' "$out"
 printf 'height.png, height.tiff, mask.png, cloud.ply, preview.png, profile_*.csv/png, report.png and the\n'
 printf 'summary.json manifest; <scene>.json is the scan'"'"'s summary, accuracy.json holds the table above.\n'

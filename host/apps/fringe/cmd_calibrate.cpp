@@ -59,8 +59,8 @@ options:
                             label (NAME=HEIGHT_MM) and you place it when asked
   --seed N                  simulated camera noise seed (default 1)
   --camera-scale F          simulated camera resolution factor, 0.25..1 (default 1)
-  --colour-stage on|off     the decoder's colour stage for coloured surfaces (default off: on
-                            white scenes it still makes a few wrong fringe orders, see README)
+  --colour-stage on|off     the decoder's colour stage for coloured surfaces (default on; it
+                            leaves white and grey surfaces as they decode without it)
   --out FILE                the calibration file (YAML)
 
 example:
@@ -306,7 +306,7 @@ Status run(const Args &a)
 		opt.volume_mm[0] = lo;
 		opt.volume_mm[1] = hi;
 	}
-	const std::string stage = a.str("colour-stage", "off");
+	const std::string stage = a.str("colour-stage", "on");
 	if (stage != "on" && stage != "off")
 		return {Error::Usage, "--colour-stage is on or off"};
 	std::vector<std::pair<std::string, double>> planes, objects;

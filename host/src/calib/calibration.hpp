@@ -57,7 +57,7 @@ struct Calibration {
 	uint32_t demod = FRINGE_DEMOD_DEFAULT;
 	std::vector<int16_t> phase_corr; // empty, or FRINGE_PHASE_CORR_SIZE entries (turn16)
 	ColourMixing colour_mix;        // camera channel mixing on the reference plane (optional key colour_mixing)
-	bool colour_stage = false;      // the decoder's colour stage (with the mixing; key colour_stage)
+	bool colour_stage = true;       // the decoder's colour stage (with the mixing; key colour_stage)
 	// Geometry.
 	uint32_t width = 0, height = 0; // camera frame size
 	ReferencePhase reference;
