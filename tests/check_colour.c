@@ -147,6 +147,44 @@ START_TEST(test_white_unchanged)
 }
 END_TEST
 
+/* A white surface whose fringes the camera sees up to 1.45 times wider
+ * than the calibrated period (a slope: the scale falls along the line),
+ * with a shadow: the windows sized for the period miss some channel's
+ * fringes, which must not make the stage lift that channel. */
+START_TEST(test_white_stretched)
+{
+	struct frame_spec sp;
+	struct frame f;
+	struct frame_out a, b;
+	struct fringe_decode_config cfg;
+	struct fringe_decoder dec;
+	size_t n = (size_t)W * ROWS;
+	int on;
+
+	struct paint p = {1, {600}, {720}, {{0.01, 0.01, 0.01}}}; /* a shadow */
+
+	spec_of(&sp, &p, 2.0);
+	sp.cam.ambient = 4; /* the simulated head's 2 % */
+	sp.scale = 0.8;
+	sp.chirp = -0.125 / W; /* d edge / du = 0.8 + 2 chirp u: 0.8 projector px per camera px at the left, 0.55 at the right */
+	frame_make(&f, &sp);
+	for (on = 0; on < 2; on++) {
+		struct frame_out *fo = on ? &b : &a;
+
+		frame_decode_config(&sp, &cfg);
+		cfg.colour.on = (uint8_t)on;
+		ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+		frame_out_alloc(fo, n);
+		ck_assert_int_ge(frame_decode(&dec, &f, fo), 0);
+	}
+	ck_assert(memcmp(a.o.phase_q16, b.o.phase_q16, 4 * n) == 0);
+	ck_assert(memcmp(a.o.flags, b.o.flags, n) == 0);
+	frame_out_free(&a);
+	frame_out_free(&b);
+	frame_free(&f);
+}
+END_TEST
+
 /* Saturated red, green and blue bands on the white surface, each wider
  * than 2 W (colour.c), and a pastel one. */
 START_TEST(test_coloured_surfaces)
@@ -315,6 +353,7 @@ int main(void)
 
 	tcase_set_timeout(tc, 60);
 	tcase_add_test(tc, test_white_unchanged);
+	tcase_add_test(tc, test_white_stretched);
 	tcase_add_test(tc, test_coloured_surfaces);
 	tcase_add_test(tc, test_band_split);
 	tcase_add_test(tc, test_config);

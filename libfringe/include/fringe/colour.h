@@ -24,11 +24,19 @@
  *      g_c = max(1, lift * Rmax / R_c), at most gain_max: a channel
  *      reflected at least lift times the strongest keeps its values (so a
  *      white, grey or pastel surface is decoded exactly as without the
- *      stage), a weaker one is raised to lift times the strongest.
- *      Below Rmax < val_min (a shadow, a dark surface) every gain is 1.
+ *      stage), a weaker one is raised to lift times the strongest, but
+ *      only where the line shows a faint fringe of c's own colour (V below
+ *      lift * Rmax, above val_min / 2, lit fringes on both sides) within
+ *      W_c: a channel whose windows merely missed its fringes (stretched
+ *      on a slope, beside a shadow) is not lifted. Below Rmax < val_min
+ *      (a shadow, a dark surface) every gain is 1.
  *   3. The decoder reads the lifted line; saturation is judged on the raw
  *      values. The reflectance R (RGB, DN of the pattern's peak under white
- *      light, white balanced) is the cloud's colour, free of the fringes.
+ *      light, white balanced) is the cloud's colour, free of the fringes;
+ *      where a channel is not lifted and below 0.85 of the strongest, it
+ *      is the higher of its two windows, and the strongest's value when no
+ *      dim fringe of its own colour lies within W_c (a grey surface stays
+ *      grey).
  */
 #ifndef FRINGE_COLOUR_H
 #define FRINGE_COLOUR_H
@@ -43,7 +51,7 @@ extern "C" {
  * it was without the stage (bit for bit). */
 struct fringe_colour_config {
 	uint8_t on;              /* 1: the stage runs */
-	uint8_t lift_u8;         /* lift as a fraction of 256; default 179 (0.70) */
+	uint8_t lift_u8;         /* lift as a fraction of 256; default 115 (0.45) */
 	uint8_t gain_max_q4;     /* largest gain, 4.4 fixed point; default 128 (8x) */
 	uint8_t val_min;         /* Rmax below this (DN) lifts nothing; default 24 */
 	uint16_t response_q12[3]; /* peak response of camera R, G, B to the projector's own colour on
