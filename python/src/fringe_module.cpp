@@ -149,12 +149,15 @@ struct Calibration {
 			if (s)
 				s = calib::apply(cal, r);
 			if (s) {
+				// the colour stage's surface colour (RGB) when on, as the command's cloud
 				cv::Mat c;
-				if (!estimate_colour(r.frame, r.decode, ColourOptions(), c))
+				if (!r.decode.surface.empty())
+					res->colour = r.decode.surface;
+				else if (!estimate_colour(r.frame, r.decode, ColourOptions(), c))
 					c = r.frame;
-				if (bgr)
+				if (!c.empty() && bgr)
 					cv::cvtColor(c, res->colour, cv::COLOR_BGR2RGB);
-				else
+				else if (!c.empty())
 					res->colour = c.data == r.frame.data ? c.clone() : c;
 				// Where there is a height (mask.png's pixels): NaN != NaN.
 				cv::compare(r.height_mm, r.height_mm, res->mask, cv::CMP_EQ);

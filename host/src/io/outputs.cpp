@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <limits>
 
+#include <opencv2/imgproc.hpp>
+
 #include "io/atomic_file.hpp"
 #include "io/image_file.hpp"
 
@@ -188,7 +190,9 @@ uint32_t frame_crc32(const cv::Mat &frame)
 // estimate from), else none.
 static cv::Mat result_colour(const ScanResult &r, const OutputOptions &opt)
 {
-	cv::Mat colour = r.colour.empty() ? r.decode.surface : r.colour;
+	cv::Mat colour = r.colour;
+	if (colour.empty() && !r.decode.surface.empty())
+		cv::cvtColor(r.decode.surface, colour, cv::COLOR_RGB2BGR); // the stage's plane is RGB
 	if (colour.empty() && !r.frame.empty() && r.frame.type() == CV_8UC3 && r.frame.size() == r.points.size()) {
 		if (!estimate_colour(r.frame, r.decode, opt.colour, colour))
 			colour = r.frame;
