@@ -150,12 +150,18 @@ struct Calibration {
 			if (s)
 				s = check_and_apply(cal, r);
 			if (s) {
+				// The colour in RGB: the pipeline's estimate is in the frame's
+				// order; the colour stage's surface plane is BGR (as the cloud's).
 				cv::Mat c = r.colour;
-				if (c.empty() && !estimate_colour(r.frame, r.decode, ColourOptions(), c))
+				bool frame_order = true;
+				if (c.empty() && !r.decode.surface.empty()) {
+					c = r.decode.surface;
+					frame_order = false;
+				} else if (c.empty() && !estimate_colour(r.frame, r.decode, ColourOptions(), c))
 					c = r.frame;
-				if (bgr)
+				if (!c.empty() && (bgr || !frame_order))
 					cv::cvtColor(c, res->colour, cv::COLOR_BGR2RGB);
-				else
+				else if (!c.empty())
 					res->colour = c.data == r.frame.data ? c.clone() : c;
 				// Where there is a height (mask.png's pixels): NaN != NaN.
 				cv::compare(r.height_mm, r.height_mm, res->mask, cv::CMP_EQ);

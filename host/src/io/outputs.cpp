@@ -207,7 +207,7 @@ uint32_t frame_crc32(const cv::Mat &frame)
 // estimate from), else none.
 static cv::Mat result_colour(const ScanResult &r, const OutputOptions &opt)
 {
-	cv::Mat colour = r.colour.empty() ? r.decode.surface : r.colour;
+	cv::Mat colour = r.colour.empty() ? r.decode.surface : r.colour; // both BGR, as the frame
 	if (colour.empty() && !r.frame.empty() && r.frame.type() == CV_8UC3 && r.frame.size() == r.points.size()) {
 		if (!estimate_colour(r.frame, r.decode, opt.colour, colour))
 			colour = r.frame;
