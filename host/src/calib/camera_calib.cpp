@@ -102,6 +102,16 @@ void residuals(const std::vector<cv::Point3f> &obj, const BoardView &v, const cv
 
 } // namespace
 
+void board_pose(const cv::Mat &rvec, const cv::Mat &tvec, Eigen::Matrix3d &R, Eigen::Vector3d &t)
+{
+	cv::Mat r;
+	cv::Rodrigues(rvec, r);
+	for (int i = 0; i < 9; i++)
+		R(i / 3, i % 3) = r.at<double>(i / 3, i % 3);
+	for (int i = 0; i < 3; i++)
+		t(i) = tvec.at<double>(i);
+}
+
 Status find_board(const cv::Mat &image, const std::string &name, const CameraCalibOptions &opt, BoardView &out)
 {
 	const BoardSpec &b = opt.board;
@@ -244,14 +254,9 @@ Status calibrate_camera(const std::vector<BoardView> &views, const BoardView &pl
 	double p2 = 0;
 	residuals(obj, plane_view, rvec, tvec, K, dist, rep.plane, p2);
 	rep.plane_rms_px = rep.plane.rms_px;
-	cv::Mat Rb;
-	cv::Rodrigues(rvec, Rb);
 	Eigen::Matrix3d RB;
 	Eigen::Vector3d tb;
-	for (int i = 0; i < 9; i++)
-		RB(i / 3, i % 3) = Rb.at<double>(i / 3, i % 3);
-	for (int i = 0; i < 3; i++)
-		tb(i) = tvec.at<double>(i);
+	board_pose(rvec, tvec, RB, tb);
 	// X_board = D (X_plane - (0, 0, th)), D = diag(1, -1, -1), so
 	// X_cam = RB D X_plane + tb + RB (0, 0, th).
 	const Eigen::Matrix3d D = Eigen::Vector3d(1, -1, -1).asDiagonal();

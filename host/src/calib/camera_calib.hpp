@@ -61,6 +61,9 @@ struct CameraCalibReport {
 // found (absent, of another size, out of view), blurred or saturated.
 Status find_board(const cv::Mat &image, const std::string &name, const CameraCalibOptions &opt, BoardView &out);
 
+// OpenCV's pose (Rodrigues rvec, tvec: X_cam = R X_board + t) as Eigen.
+void board_pose(const cv::Mat &rvec, const cv::Mat &tvec, Eigen::Matrix3d &R, Eigen::Vector3d &t);
+
 // Error::Calibration unless n views reach opt.min_views.
 Status enough_views(size_t n, const CameraCalibOptions &opt);
 

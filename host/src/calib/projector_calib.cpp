@@ -119,14 +119,9 @@ Status projector_view(const cv::Mat &phase, const CameraModel &cam, const BoardV
 	cv::Mat rvec, tvec;
 	if (!cv::solvePnP(obj, bv.corners, K, dist, rvec, tvec, false, cv::SOLVEPNP_ITERATIVE))
 		return fail(bv.name + ": the board's pose could not be solved");
-	cv::Mat Rb;
-	cv::Rodrigues(rvec, Rb);
 	Eigen::Matrix3d RB;
 	Eigen::Vector3d tb;
-	for (int i = 0; i < 9; i++)
-		RB(i / 3, i % 3) = Rb.at<double>(i / 3, i % 3);
-	for (int i = 0; i < 3; i++)
-		tb(i) = tvec.at<double>(i);
+	board_pose(rvec, tvec, RB, tb);
 	// The board's area, half a square beyond the outer corners (still the
 	// printed squares), as a polygon in the image.
 	const double s = board.square_mm, h = 0.5 * s;
