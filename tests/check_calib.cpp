@@ -222,11 +222,10 @@ END_TEST
 
 // ---- simulated captures --------------------------------------------------------
 
-// Measured height of a plane scene with a calibration: mean error and RMS.
-static void measure_plane(const Calibration &cal, const std::string &name, double h, double &mean, double &rms,
-			  long &n)
+// Heights and points of one sim frame through cal.
+static ScanResult heights_through(const Calibration &cal, const std::string &scene_name)
 {
-	auto sc = scene(name);
+	auto sc = scene(scene_name);
 	RgbImage img;
 	ck_assert(render_pattern(cal.pattern, cal.profile, img).is_ok());
 	ScanResult r;
@@ -235,6 +234,14 @@ static void measure_plane(const Calibration &cal, const std::string &name, doubl
 	ck_assert(decode_frame(cal, r.frame, r.decode, ph).is_ok());
 	Status s = apply(cal, r);
 	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	return r;
+}
+
+// Measured height of a plane scene with a calibration: mean error and RMS.
+static void measure_plane(const Calibration &cal, const std::string &name, double h, double &mean, double &rms,
+			  long &n)
+{
+	ScanResult r = heights_through(cal, name);
 	double s1 = 0, s2 = 0;
 	n = 0;
 	for (int v = 0; v < r.height_mm.rows; v++)
@@ -550,21 +557,6 @@ START_TEST(test_file_roundtrip_and_damage)
 END_TEST
 
 // ---- the compact file -------------------------------------------------------------
-
-// Heights and points of one sim frame through cal.
-static ScanResult heights_through(const Calibration &cal, const std::string &scene_name)
-{
-	auto sc = scene(scene_name);
-	RgbImage img;
-	ck_assert(render_pattern(cal.pattern, cal.profile, img).is_ok());
-	ScanResult r;
-	ck_assert(sim::render(*sc, img, 4242, r.frame, nullptr).is_ok());
-	cv::Mat ph;
-	ck_assert(decode_frame(cal, r.frame, r.decode, ph).is_ok());
-	Status s = apply(cal, r);
-	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
-	return r;
-}
 
 static bool same_bytes(const cv::Mat &a, const cv::Mat &b)
 {
