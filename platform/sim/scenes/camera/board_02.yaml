@@ -5,4 +5,4 @@
 include: board_room.yaml
 name: board_02
 objects:
-  - { type: plate, name: board, center: [-11.6, 83.9, 50.0], tilt: [30, 0, 10], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }
+  - { type: plate, name: board, center: [-27.3, 93.6, 50.0], tilt: [30, 0, 10], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }

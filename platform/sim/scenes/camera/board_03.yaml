@@ -5,4 +5,4 @@
 include: board_room.yaml
 name: board_03
 objects:
-  - { type: plate, name: board, center: [55.8, 83.1, 50.0], tilt: [0, 30, -15], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }
+  - { type: plate, name: board, center: [68.3, 87.2, 50.0], tilt: [0, 30, -15], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }

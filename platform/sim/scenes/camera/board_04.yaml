@@ -5,4 +5,4 @@
 include: board_room.yaml
 name: board_04
 objects:
-  - { type: plate, name: board, center: [-9.6, 36.4, 50.0], tilt: [0, -30, 20], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }
+  - { type: plate, name: board, center: [-37.9, 29.9, 50.0], tilt: [0, -30, 20], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }

@@ -5,4 +5,4 @@
 include: board_room.yaml
 name: board_05
 objects:
-  - { type: plate, name: board, center: [57.1, 37.2, 50.0], tilt: [-30, 0, -10], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }
+  - { type: plate, name: board, center: [67.9, 28.3, 50.0], tilt: [-30, 0, -10], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }

@@ -5,4 +5,4 @@
 include: board_room.yaml
 name: board_12
 objects:
-  - { type: plate, name: board, center: [-11.3, 77.9, 50.0], tilt: [20, -30, 45], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }
+  - { type: plate, name: board, center: [-34.5, 84.3, 50.0], tilt: [20, -30, 45], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }

@@ -5,4 +5,4 @@
 include: board_room.yaml
 name: board_13
 objects:
-  - { type: plate, name: board, center: [55.3, 48.6, 50.0], tilt: [-20, 30, -45], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }
+  - { type: plate, name: board, center: [70.0, 40.8, 50.0], tilt: [-20, 30, -45], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }

@@ -5,4 +5,4 @@
 include: board_room.yaml
 name: board_14
 objects:
-  - { type: plate, name: board, center: [58.8, 81.6, 50.0], tilt: [30, 30, 0], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }
+  - { type: plate, name: board, center: [68.8, 94.6, 50.0], tilt: [30, 30, 0], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }

@@ -5,4 +5,4 @@
 include: board_room.yaml
 name: board_15
 objects:
-  - { type: plate, name: board, center: [-12.8, 37.8, 50.0], tilt: [-30, -30, 0], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }
+  - { type: plate, name: board, center: [-32.0, 19.7, 50.0], tilt: [-30, -30, 0], size: [96, 72], thickness: 3, albedo: 0.85, texture: ../textures/chessboard_9x6_8mm.png }

@@ -1,6 +1,6 @@
 %YAML:1.0
 ---
-# Projector calibration view: the pose of camera/board_05.yaml with the grey
+# Projector calibration view: the pose camera/board_05.yaml first had, the grey
 # chessboard (dark squares at half the white's reflectance, so the pattern's
 # colour sequence stays readable across them) and the room light off (the
 # rig's ambient): the projector lights it, white for the corners, the
