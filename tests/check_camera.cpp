@@ -292,10 +292,9 @@ START_TEST(test_calibrate_against_truth)
 	std::fflush(stdout);
 	ck_assert_msg(rep.rms_px <= 0.15, "reprojection RMS %.3f px", rep.rms_px);
 	ck_assert_msg(fe <= 0.1, "focal length off by %.3f %%", fe);
-	// The target is 0.5 px; these views give 0.41 px with the demo's
-	// seeds and 0.58 px with these: a regression bound until views that
-	// reach the image corners are added.
-	ck_assert_msg(pe <= 0.8, "principal point off by %.3f px", pe);
+	// The target (these seeds: 0.39 px; 0.58 px before eight views
+	// were moved out to the image's corners).
+	ck_assert_msg(pe <= 0.5, "principal point off by %.3f px", pe);
 	ck_assert_msg(std::abs(cam.C.z() - t.C.z()) < 1.0, "camera height %.2f mm, true %.2f", cam.C.z(), t.C.z());
 	ck_assert_msg(rep.uncovered.empty(), "the shipped views leave %s uncovered", rep.uncovered.front().c_str());
 	// The camera file round trip.
@@ -381,8 +380,11 @@ static std::vector<Eigen::Vector3d> board_at(const Eigen::Vector3d &c, double rx
 }
 
 // The projector's columns of board views from the rig's true projector
-// with 0.05 px of noise; the fit recovers f, c, the rotation and the line
-// of centres. Too few views and parallel boards are refused.
+// with 0.05 px of noise, the camera's corners with 0.03 px, and each
+// board's pose (X) off by up to 0.3 deg and 0.1 mm as a narrow camera's
+// solvePnP gives it: the joint refinement recovers f, c, the rotation and
+// the line of centres; without the image corners (X taken as exact) the
+// rotation is off. Too few views and parallel boards are refused.
 START_TEST(test_projector_fit)
 {
 	sim::Scene sc = scene("board_room.yaml");
@@ -393,37 +395,55 @@ START_TEST(test_projector_fit)
 	} poses[] = {{-12, 84, 50, 30, 0, 10}, {56, 83, 50, 0, 30, -15}, {-10, 36, 50, 0, -30, 20},
 		     {57, 37, 50, -30, 0, -10}, {27, 59, 60, 35, 20, 0},  {24, 60, 50, -25, -25, 5},
 		     {12, 64, 3, 0, 0, 4}};
-	auto make = [&](const Pose &p) {
+	auto make = [&](const Pose &p, double pose_error) {
 		calib::ProjectorView v;
 		v.name = "pose";
-		for (const auto &X : board_at(Eigen::Vector3d(p.x, p.y, p.z), p.rx, p.ry, p.rz)) {
-			double u, w;
-			ck_assert(P.project(X, u, w));
-			v.X.push_back(X);
+		const std::vector<Eigen::Vector3d> X = board_at(Eigen::Vector3d(p.x, p.y, p.z), p.rx, p.ry, p.rz);
+		const Eigen::Vector3d axis(rng.gaussian(1), rng.gaussian(1), rng.gaussian(1)),
+			shift(rng.gaussian(0.06), rng.gaussian(0.06), rng.gaussian(0.06));
+		const Eigen::Matrix3d E = Eigen::AngleAxisd(pose_error * M_PI / 180, axis.normalized()).toRotationMatrix();
+		const Eigen::Vector3d c(p.x, p.y, p.z);
+		for (const auto &x : X) {
+			double u, w, cu, cv;
+			ck_assert(P.project(x, u, w) && sc.camera.project(x, cu, cv));
+			v.X.push_back(E * (x - c) + c + pose_error / 0.3 * shift);
+			v.px.emplace_back(float(cu + rng.gaussian(0.03)), float(cv + rng.gaussian(0.03)));
 			v.code_px.push_back(u + rng.gaussian(0.05));
 		}
 		return v;
 	};
-	std::vector<calib::ProjectorView> views;
+	auto error = [&](const calib::ProjectorModel &m, double &centre, double &rot) {
+		Eigen::AngleAxisd e(m.R * P.R.transpose());
+		const Eigen::Vector3d dir = m.R.row(1).transpose(), d = P.C - m.C;
+		centre = (d - d.dot(dir) * dir).norm(), rot = std::abs(e.angle()) * 180 / M_PI;
+	};
+	std::vector<calib::ProjectorView> views, fixed;
 	for (const auto &p : poses)
-		views.push_back(make(p));
+		views.push_back(make(p, 0.3));
+	fixed = views;
+	for (auto &v : fixed)
+		v.px.clear();
 	calib::ProjectorCalibOptions opt;
-	calib::ProjectorModel m;
-	Status s = calib::fit_projector(views, 0, sc.camera, opt, m);
+	calib::ProjectorModel m, mf;
+	Status s = calib::fit_projector(fixed, 0, sc.camera, opt, mf);
 	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
-	Eigen::AngleAxisd e(m.R * P.R.transpose());
-	const Eigen::Vector3d dir = m.R.row(1).transpose(), d = P.C - m.C;
-	const double centre = (d - d.dot(dir) * dir).norm(), rot = std::abs(e.angle()) * 180 / M_PI;
+	s = calib::fit_projector(views, 0, sc.camera, opt, m);
+	ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+	double centre, rot, centre_f, rot_f;
+	error(m, centre, rot);
+	error(mf, centre_f, rot_f);
 	std::printf("projector fit: f %.3f (true %.1f), c %.3f (true %.2f), centre %.4f mm off its line, rotation "
-		    "%.5f deg, tilt %.5f deg, RMS %.4f px\n",
-		    m.f_px, P.fx, m.c_px, P.cx, centre, rot, m.tilt_deg(), m.rms_px);
-	ck_assert_msg(std::abs(m.f_px / P.fx - 1) < 5e-4, "f %.3f", m.f_px);
+		    "%.5f deg (poses as given: %.5f deg, centre %.4f mm), tilt %.5f deg, RMS %.4f px\n",
+		    m.f_px, P.fx, m.c_px, P.cx, centre, rot, rot_f, centre_f, m.tilt_deg(), m.rms_px);
 	std::fflush(stdout);
+	ck_assert_msg(std::abs(m.f_px / P.fx - 1) < 5e-4, "f %.3f", m.f_px);
 	// c trades against a rotation about the projector's y axis (both shift
 	// every column nearly alike over a narrow throw): loosely determined.
 	ck_assert_msg(std::abs(m.c_px - P.cx) < 1.5, "c %.3f", m.c_px);
 	ck_assert_msg(centre < 0.5 && rot < 0.05 && m.tilt_deg() < 0.05, "centre %.3f mm, rotation %.4f deg", centre, rot);
+	ck_assert_msg(rot_f > 2 * rot, "the poses as given: rotation %.4f deg, refined %.4f deg", rot_f, rot);
 	ck_assert_msg(m.rms_px < 0.07, "RMS %.3f px", m.rms_px);
+	ck_assert(views[0].code_residual.size() == views[0].X.size());
 	// Too few views; boards all parallel (one tilt, shifted).
 	std::vector<calib::ProjectorView> few(views.begin(), views.begin() + 3);
 	s = calib::fit_projector(few, 0, sc.camera, opt, m);
@@ -431,7 +451,7 @@ START_TEST(test_projector_fit)
 		      s.message().c_str());
 	std::vector<calib::ProjectorView> flat;
 	for (int k = 0; k < 6; k++)
-		flat.push_back(make({-20.0 + 10 * k, 40.0 + 8 * k, 30.0 + 5 * k, 20, 0, 0}));
+		flat.push_back(make({-20.0 + 10 * k, 40.0 + 8 * k, 30.0 + 5 * k, 20, 0, 0}, 0));
 	s = calib::fit_projector(flat, 0, sc.camera, opt, m);
 	ck_assert_msg(!s && s.message().find("degenerate") != std::string::npos, "%s", s.message().c_str());
 }

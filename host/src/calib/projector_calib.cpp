@@ -41,16 +41,141 @@ struct Params {
 	}
 };
 
+// Coding position of X under q (its depth d along the throw; d <= 0: behind).
+double code_of(const Params &q, const Eigen::Matrix3d &R, const Eigen::Vector3d &X, double &d)
+{
+	d = R.row(2).dot(X) + q.p[6];
+	return q.p[3] * (R.row(q.axis).dot(X) + q.p[5]) / d + q.p[4];
+}
+
 // Residuals (predicted - observed coding position, px) of every corner.
 void residuals(const Params &q, const std::vector<const Eigen::Vector3d *> &X, const std::vector<double> &u,
 	       Eigen::VectorXd &r)
 {
 	const Eigen::Matrix3d R = q.R();
-	const Eigen::Vector3d a = R.row(q.axis).transpose(), z = R.row(2).transpose();
 	r.resize(static_cast<Eigen::Index>(X.size()));
-	for (size_t i = 0; i < X.size(); i++) {
-		double d = z.dot(*X[i]) + q.p[6];
-		r(static_cast<Eigen::Index>(i)) = q.p[3] * (a.dot(*X[i]) + q.p[5]) / d + q.p[4] - u[i];
+	double d;
+	for (size_t i = 0; i < X.size(); i++)
+		r(static_cast<Eigen::Index>(i)) = code_of(q, R, *X[i], d) - u[i];
+}
+
+Eigen::Matrix3d small_rotation(const Eigen::Vector3d &w)
+{
+	const double a = w.norm();
+	return a < 1e-300 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+}
+
+// Levenberg-Marquardt on p with a central-difference Jacobian (steps h):
+// minimises |res(p)|^2. Returns the final cost.
+template <class Res> double levenberg(Res res, Eigen::VectorXd &p, const Eigen::VectorXd &h, int iterations)
+{
+	const Eigen::Index n = p.size();
+	Eigen::VectorXd r, r1, r2;
+	res(p, r);
+	double cost = r.squaredNorm(), mu = 1e-3;
+	for (int it = 0; it < iterations; it++) {
+		Eigen::MatrixXd J(r.size(), n);
+		for (Eigen::Index k = 0; k < n; k++) {
+			Eigen::VectorXd a = p, b = p;
+			a(k) += h(k);
+			b(k) -= h(k);
+			res(a, r1);
+			res(b, r2);
+			J.col(k) = (r1 - r2) / (2 * h(k));
+		}
+		const Eigen::MatrixXd H = J.transpose() * J;
+		const Eigen::VectorXd g = J.transpose() * r;
+		bool better = false, done = false;
+		for (int tries = 0; tries < 10 && !better; tries++) {
+			Eigen::MatrixXd Hd = H;
+			Hd.diagonal() *= 1 + mu;
+			const Eigen::VectorXd t = p + Hd.ldlt().solve(-g);
+			res(t, r1);
+			const double c1 = r1.squaredNorm();
+			if (std::isfinite(c1) && c1 < cost) {
+				better = true;
+				done = cost - c1 < 1e-12 * cost;
+				p = t, r = r1, cost = c1;
+				mu = std::max(mu / 10, 1e-12);
+			} else {
+				mu *= 10;
+			}
+		}
+		if (!better || done)
+			break;
+	}
+	return cost;
+}
+
+// RMS of the camera's corners against X projected (per coordinate), px.
+double corner_rms(const std::vector<ProjectorView> &views, const CameraModel &cam)
+{
+	double s2 = 0;
+	long n = 0;
+	for (const auto &v : views)
+		for (size_t k = 0; k < v.X.size(); k++) {
+			double u, w;
+			if (!cam.project(v.X[k], u, w))
+				continue;
+			s2 += (u - v.px[k].x) * (u - v.px[k].x) + (w - v.px[k].y) * (w - v.px[k].y);
+			n += 2;
+		}
+	return n ? std::sqrt(s2 / double(n)) : 0;
+}
+
+// The joint refinement (see fit_projector): q's seven parameters and, per
+// view, a small rotation about its corners' centroid and a shift, against
+// the camera corners (2 per corner, / sc) and coding positions (/ sp).
+void refine_jointly(Params &q, std::vector<ProjectorView> &views, const CameraModel &cam, double sc, double sp)
+{
+	const Eigen::Index nv = static_cast<Eigen::Index>(views.size());
+	std::vector<Eigen::Vector3d> centre;
+	long m = 0;
+	for (const auto &v : views) {
+		Eigen::Vector3d c = Eigen::Vector3d::Zero();
+		for (const auto &x : v.X)
+			c += x;
+		centre.push_back(c / double(v.X.size()));
+		m += static_cast<long>(v.X.size());
+	}
+	auto moved = [&](const Eigen::VectorXd &p, size_t i, const Eigen::Matrix3d &Rv, size_t k) {
+		const Eigen::Index o = 7 + 6 * static_cast<Eigen::Index>(i);
+		return Eigen::Vector3d(Rv * (views[i].X[k] - centre[i]) + centre[i] + p.segment<3>(o + 3));
+	};
+	auto res = [&](const Eigen::VectorXd &p, Eigen::VectorXd &r) {
+		Params t = q;
+		for (int k = 0; k < 7; k++)
+			t.p[k] = p(k);
+		const Eigen::Matrix3d R = t.R();
+		r.resize(3 * m);
+		Eigen::Index j = 0;
+		for (size_t i = 0; i < views.size(); i++) {
+			const Eigen::Matrix3d Rv = small_rotation(p.segment<3>(7 + 6 * static_cast<Eigen::Index>(i)));
+			for (size_t k = 0; k < views[i].X.size(); k++) {
+				const Eigen::Vector3d Y = moved(p, i, Rv, k);
+				double u = 0, w = 0, d;
+				if (!cam.project(Y, u, w))
+					u = w = std::numeric_limits<double>::quiet_NaN();
+				r(j++) = (u - views[i].px[k].x) / sc;
+				r(j++) = (w - views[i].px[k].y) / sc;
+				r(j++) = (code_of(t, R, Y, d) - views[i].code_px[k]) / sp;
+			}
+		}
+	};
+	Eigen::VectorXd p = Eigen::VectorXd::Zero(7 + 6 * nv), h(7 + 6 * nv);
+	for (int k = 0; k < 7; k++)
+		p(k) = q.p[k];
+	h << 1e-7, 1e-7, 1e-7, 1e-4 * q.p[3], 1e-3, 1e-4, 1e-4 * std::abs(q.p[6]) + 1e-6,
+		Eigen::VectorXd::Constant(6 * nv, 1e-6);
+	levenberg(res, p, h, 30);
+	for (int k = 0; k < 7; k++)
+		q.p[k] = p(k);
+	for (size_t i = 0; i < views.size(); i++) {
+		const Eigen::Matrix3d Rv = small_rotation(p.segment<3>(7 + 6 * static_cast<Eigen::Index>(i)));
+		std::vector<Eigen::Vector3d> X;
+		for (size_t k = 0; k < views[i].X.size(); k++)
+			X.push_back(moved(p, i, Rv, k));
+		views[i].X = X;
 	}
 }
 
@@ -170,6 +295,7 @@ Status projector_view(const cv::Mat &phase, const CameraModel &cam, const BoardV
 		Eigen::Vector3d b(obj[k].x, obj[k].y, 0.0);
 		Eigen::Vector3d Xc = RB * b + tb;
 		out.X.push_back(cam.R.transpose() * Xc + cam.C);
+		out.px.push_back(c);
 		out.code_px.push_back(code);
 	}
 	if (out.X.size() < opt.min_valid * n)
@@ -179,7 +305,7 @@ Status projector_view(const cv::Mat &phase, const CameraModel &cam, const BoardV
 	return Status::ok();
 }
 
-Status fit_projector(const std::vector<ProjectorView> &views, int axis, const CameraModel &cam,
+Status fit_projector(std::vector<ProjectorView> &views, int axis, const CameraModel &cam,
 		     const ProjectorCalibOptions &opt, ProjectorModel &out)
 {
 	if (static_cast<int>(views.size()) < opt.min_views)
@@ -260,51 +386,48 @@ Status fit_projector(const std::vector<ProjectorView> &views, int axis, const Ca
 	q.p[4] = c0;
 	q.p[5] = (P1(3) - c0 * P3(3)) / f0;
 	q.p[6] = P3(3);
-	// 2. Gauss-Newton with Levenberg damping, central-difference Jacobian.
-	Eigen::VectorXd r, r1, r2;
-	residuals(q, X, u, r);
-	double cost = r.squaredNorm(), mu = 1e-3;
-	const double steps[7] = {1e-7, 1e-7, 1e-7, 1e-4 * f0, 1e-3, 1e-4, 1e-4 * std::abs(q.p[6]) + 1e-6};
-	for (int it = 0; it < 50; it++) {
-		Eigen::MatrixXd J(r.size(), 7);
-		for (int k = 0; k < 7; k++) {
-			Params a = q, b = q;
-			a.p[k] += steps[k];
-			b.p[k] -= steps[k];
-			residuals(a, X, u, r1);
-			residuals(b, X, u, r2);
-			J.col(k) = (r1 - r2) / (2 * steps[k]);
-		}
-		Eigen::Matrix<double, 7, 7> H = J.transpose() * J;
-		Eigen::Matrix<double, 7, 1> g = J.transpose() * r;
-		bool better = false;
-		for (int tries = 0; tries < 10 && !better; tries++) {
-			Eigen::Matrix<double, 7, 7> Hd = H;
-			Hd.diagonal() *= 1 + mu;
-			Eigen::Matrix<double, 7, 1> dp = Hd.ldlt().solve(-g);
-			Params t = q;
-			for (int k = 0; k < 7; k++)
-				t.p[k] += dp(k);
-			residuals(t, X, u, r1);
-			double c1 = r1.squaredNorm();
-			if (std::isfinite(c1) && c1 < cost) {
-				better = true;
-				const double gain = cost - c1;
-				q = t;
-				r = r1;
-				cost = c1;
-				mu = std::max(mu / 10, 1e-12);
-				if (gain < 1e-12 * cost)
-					it = 1000;
-			} else {
-				mu *= 10;
-			}
-		}
-		// Fold the rotation into R0 so that w stays small.
+	// 2. Levenberg-Marquardt on the seven parameters (twice: the rotation
+	// folded into R0 between, so that w stays small).
+	auto res = [&](const Eigen::VectorXd &p, Eigen::VectorXd &r) {
+		Params t = q;
+		for (int k = 0; k < 7; k++)
+			t.p[k] = p(k);
+		residuals(t, X, u, r);
+	};
+	Eigen::VectorXd p(7), h(7);
+	h << 1e-7, 1e-7, 1e-7, 1e-4 * f0, 1e-3, 1e-4, 1e-4 * std::abs(q.p[6]) + 1e-6;
+	double cost = 0;
+	for (int round = 0; round < 2; round++) {
+		for (int k = 0; k < 7; k++)
+			p(k) = q.p[k];
+		cost = levenberg(res, p, h, 50);
+		for (int k = 0; k < 7; k++)
+			q.p[k] = p(k);
 		q.R0 = q.R();
 		q.p[0] = q.p[1] = q.p[2] = 0;
-		if (!better)
-			break;
+	}
+	// 3. The joint refinement with the boards' poses, where the views carry
+	// their image corners.
+	const bool joint = std::all_of(views.begin(), views.end(),
+				       [](const ProjectorView &v) { return v.px.size() == v.X.size(); });
+	if (joint && std::isfinite(cost)) {
+		const double s_code = std::max(std::sqrt(cost / double(X.size())), 1e-3);
+		const double s_cam = std::max(corner_rms(views, cam), 1e-3);
+		refine_jointly(q, views, cam, s_cam, s_code);
+		q.R0 = q.R();
+		q.p[0] = q.p[1] = q.p[2] = 0;
+		X.clear();
+		for (const auto &v : views)
+			for (const auto &x : v.X)
+				X.push_back(&x);
+	}
+	Eigen::VectorXd r;
+	residuals(q, X, u, r);
+	cost = r.squaredNorm();
+	for (size_t i = 0, j = 0; i < views.size(); i++) {
+		views[i].code_residual.resize(views[i].X.size());
+		for (double &e : views[i].code_residual)
+			e = r(static_cast<Eigen::Index>(j++));
 	}
 	out = ProjectorModel();
 	out.coding_axis = axis;

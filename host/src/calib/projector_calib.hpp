@@ -44,12 +44,15 @@ struct ProjectorModel {
 	bool code(const Eigen::Vector3d &X, double &px) const;
 };
 
-// One board view under the pattern: its corners in the plane frame and
-// their coding positions.
+// One board view under the pattern: its corners in the plane frame, where
+// the camera saw them and their coding positions. fit_projector refines X
+// (the board's pose) and fills code_residual.
 struct ProjectorView {
 	std::string name;
 	std::vector<Eigen::Vector3d> X;
+	std::vector<cv::Point2f> px;      // the corners in the camera image (empty: X taken as exact)
 	std::vector<double> code_px;
+	std::vector<double> code_residual; // after the fit: fitted - observed coding position, projector px
 };
 
 struct ProjectorCalibOptions {
@@ -70,10 +73,15 @@ Status projector_view(const cv::Mat &phase, const CameraModel &cam, const BoardV
 
 // Fits the projector: a linear start (the 2 x 4 rows of the projection
 // matrix that the coding positions see), then Gauss-Newton on the rotation,
-// f, c and the two observable parts of the centre. Error::Calibration: too
-// few views, degenerate poses (board normals nearly parallel), a fit that
-// fails or puts the projector below the plane.
-Status fit_projector(const std::vector<ProjectorView> &views, int coding_axis, const CameraModel &cam,
+// f, c and the two observable parts of the centre. Then, for views with
+// their image corners, one joint refinement of the projector and every
+// board's pose against both the camera's corners and the coding positions
+// (each weighted by its RMS): the projector, as a second view, fixes the
+// boards' tilts that a narrow camera sees poorly. The views' X are replaced
+// by the refined poses' corners. Error::Calibration: too few views,
+// degenerate poses (board normals nearly parallel), a fit that fails or
+// puts the projector below the plane.
+Status fit_projector(std::vector<ProjectorView> &views, int coding_axis, const CameraModel &cam,
 		     const ProjectorCalibOptions &opt, ProjectorModel &out);
 
 // The geometric model (fit.hpp) from a fitted projector and the camera: the
