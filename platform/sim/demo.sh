@@ -33,7 +33,7 @@ pviews=$(ls $S/projector/board_*.yaml | paste -sd, -)
 "$fringe" calibrate --reference $S/plane_0.yaml --camera "$out/camera.yaml" --projector-views "$pviews" \
 	--targets $S/plane_10.yaml=10,$S/plane_20.yaml=20,$S/plane_30.yaml=30,$S/plane_40.yaml=40 \
 	--pattern "$out/pattern/pattern.yaml" --profile "$out/compensation/profile.yaml" \
-	--verify $S/gauge_block.yaml --out "$out/calib.fcal" --json > "$out/calibration.json"
+	--verify $S/gauge_block.yaml --report "$out/camera" --out "$out/calib.fcal" --json > "$out/calibration.json"
 
 # The camera calibration against the simulator's camera, and the lateral
 # accuracy of the gauge block's cloud with the calibrated camera.
@@ -100,6 +100,6 @@ printf '%-40s %10.4f\n' "column residual RMS px" "$(val "$pr" rms_px)" "focal er
 	"principal point (column) error px" "$(val "$pr" c_error_px)" "centre error mm (off its line)" "$(val "$pr" centre_error_mm)" \
 	"rotation error deg" "$(val "$pr" rotation_error_deg)" "axis tilt vs plane normal deg" "$(val "$pr" tilt_deg)" \
 	"  true tilt deg" "$(val "$pr" true_tilt_deg)" "geometric vs per-pixel, planes, RMS mm" "$(val "$pr" geometric_vs_per_pixel_mm)"
-printf '\nresults in %s: camera.yaml, camera.json, camera/ (corners, residuals), calib.fcal, projector.json,\ncompensation/ (pattern, phase_error.png), and per scene\n' "$out"
+printf '\nresults in %s: camera.yaml, camera.json, camera/ (corners, residuals, projector residuals), calib.fcal, projector.json,\ncompensation/ (pattern, phase_error.png), and per scene\n' "$out"
 printf 'height.png, height.tiff, mask.png, cloud.ply, preview.png, profile_*.csv/png, report.png and the\n'
 printf 'summary.json manifest; <scene>.json is the scan'"'"'s summary, accuracy.json holds the table above.\n'

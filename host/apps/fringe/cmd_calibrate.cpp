@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "calib/calibrate.hpp"
 #include "calib/camera_calib.hpp"
@@ -63,6 +64,8 @@ options:
                             projector, and compared with the per-pixel model on the target planes
   --board-size CxR          the chessboard of --projector-views: inner corners (default 9x6)
   --square MM               and the side of one square (default 8)
+  --report DIR              with --projector-views: write DIR/projector_residuals.png (each
+                            corner's coding-position residual of the projector fit, in the image)
   --verify SCENE            sim: measure this scene afterwards and report the height error
   --wait SECONDS            interactive: before each capture wait for Enter (at most SECONDS;
                             default 600 on a real head)
@@ -306,6 +309,26 @@ ProjectorTruth projector_truth(const sim::Scene &sc, const calib::Calibration &c
 	return t;
 }
 
+// The projector fit per corner, in the camera image: a disc at each corner
+// of every view, coloured by its coding-position residual (blue negative,
+// red positive, full at +-0.1 projector px), over a dark image.
+cv::Mat projector_picture(const calib::Calibration &cal, const std::vector<calib::ProjectorView> &views)
+{
+	cv::Mat img(int(cal.camera.height), int(cal.camera.width), CV_8UC3, cv::Scalar(30, 30, 30));
+	for (const auto &v : views)
+		for (size_t i = 0; i < v.px.size() && i < v.code_residual.size(); i++) {
+			const double e = std::clamp(v.code_residual[i] / 0.1, -1.0, 1.0);
+			const cv::Scalar col = e < 0 ? cv::Scalar(255, 255 * (1 + e), 255 * (1 + e))
+						     : cv::Scalar(255 * (1 - e), 255 * (1 - e), 255);
+			cv::circle(img, v.px[i], 6, col, -1, cv::LINE_AA);
+		}
+	char t[200];
+	std::snprintf(t, sizeof t, "projector %s residual per corner, %d views, RMS %.3f px (blue -0.1, white 0, red +0.1)",
+		      cal.projector.coding_axis ? "row" : "column", cal.projector.views, cal.projector.rms_px);
+	cv::putText(img, t, cv::Point(10, 30), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2);
+	return img;
+}
+
 Status wait_enter(const Args &a, double seconds, const std::string &prompt)
 {
 	info(a, prompt);
@@ -352,7 +375,7 @@ Status run(const Args &a)
 		return convert(a);
 	Status s = a.only({"reference", "targets", "objects", "model", "compensate", "profile", "pattern", "camera-scene",
 			   "camera", "verify", "wait", "seed", "camera-scale", "out", "board", "config", "volume", "strict",
-			   "colour-stage", "projector-views", "board-size", "square"});
+			   "colour-stage", "projector-views", "board-size", "square", "report"});
 	if (!s)
 		return s;
 	long iters, seed;
@@ -537,6 +560,12 @@ Status run(const Args &a)
 	if (!(s = calib::calibrate(*pat, camera, cw, chh, ref, steps, opt, cal, rep)))
 		return s;
 	cal.colour_stage = stage == "on";
+	if (cal.projector.fitted && a.has("report")) {
+		const std::string d = a.str("report");
+		if (!(s = ensure_dir(d)) ||
+		    !(s = write_png(d + "/projector_residuals.png", projector_picture(cal, rep.projector_views))))
+			return s;
+	}
 	// The file's folder is created if missing, as every command's --out is.
 	const std::string out = a.str("out"), out_dir = out.substr(0, out.rfind('/') + 1);
 	if ((!out_dir.empty() && !(s = ensure_dir(out_dir))) || !(s = calib::save(cal, out)))
