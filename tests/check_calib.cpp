@@ -23,6 +23,7 @@
 #include "calib/compensate.hpp"
 #include "calib/fit.hpp"
 #include "calib/procedure.hpp"
+#include "io/plane_codec.hpp"
 #include "platform/sim/render.hpp"
 #include "platform/sim/scene.hpp"
 
@@ -600,11 +601,14 @@ static uint64_t crc(const std::string &s)
 
 // b with map k's data replaced by data, every checksum made to fit again
 // (what a hostile writer, not a damaged disk, makes).
-static std::string with_block(const std::string &b, int k, const std::string &data, const Calibration &cal)
+static std::string with_block(const std::string &b, int k, const std::string &data, const Calibration &cal,
+			      uint32_t coding = 0)
 {
 	std::string out = b.substr(0, block_at(b, k));
 	const size_t at = block_at(b, k);
 	std::string head = b.substr(at, kHead);
+	if (coding)
+		set_le(head, 16, 4, coding);
 	set_le(head, 20, 8, data.size());
 	set_le(head, 28, 8, crc(head.substr(0, 28) + data));
 	out += head + data + b.substr(block_at(b, k + 1));
@@ -648,9 +652,9 @@ START_TEST(test_compact_file)
 	std::printf("compact file: %zu bytes for %ux%u (%.2f bytes per pixel; YAML %zu bytes)\n", bytes.size(),
 		    cal.width, cal.height, double(bytes.size()) / px, slurp(yaml).size());
 	// The target is 4 bytes per pixel; the per-pixel model's s and m
-	// carry 17 to 21 bits of fit noise each, which the height stage uses and
-	// a lossless file keeps (measured 4.7 here, 5.2 with four planes at 1280 x 960).
-	ck_assert_msg(bytes.size() <= 5 * px, "%zu bytes for %zu pixels", bytes.size(), px);
+	// carry 14 to 17 bits of fit noise each (after their prediction), which
+	// the height stage uses and a lossless file keeps (measured 4.18 here).
+	ck_assert_msg(bytes.size() <= 4.5 * px, "%zu bytes for %zu pixels", bytes.size(), px);
 	// Both load; the library's maps, the rays and so every height and point are the same bytes.
 	Calibration from_yaml, from_fcal;
 	ck_assert(load(yaml, from_yaml, cal.width, cal.height).is_ok());
@@ -666,6 +670,48 @@ START_TEST(test_compact_file)
 				      same_bytes(ry.decode.flags, rc.decode.flags),
 			      "%s: the compact file gives other heights", sc);
 		ck_assert(cv::countNonZero(ry.height_mm == ry.height_mm) > 10000);
+	}
+	// The rays, interpolated within cells, against the exact ray of every
+	// pixel: within kRayToleranceMm laterally over the volume (and the
+	// rounding to float, below 0.1 um), missing the plane at the same pixels.
+	{
+		Calibration ex = cal;
+		ex.build_rays(true);
+		const double reach = std::max(std::abs(cal.volume_mm[0] - cal.camera.C.z()),
+					      std::abs(cal.volume_mm[1] - cal.camera.C.z()));
+		double worst = 0;
+		size_t missed = 0;
+		for (size_t i = 0; i < px; i++) {
+			const float *a = &cal.ray_xy[2 * i], *b = &ex.ray_xy[2 * i];
+			ck_assert(std::isfinite(a[0]) == std::isfinite(b[0]));
+			if (!std::isfinite(b[0])) {
+				missed++;
+				continue;
+			}
+			worst = std::max(worst, std::hypot(double(a[0]) - b[0], double(a[1]) - b[1]) * reach);
+		}
+		std::printf("rays: interpolated within %.3g um of the exact ones (%zu pixels miss the plane)\n",
+			    1000 * worst, missed);
+		ck_assert_msg(worst <= Calibration::kRayToleranceMm + 1e-4, "%g mm", worst);
+	}
+	// The file of layout 1 (coding 1 for every map) loads to the same maps;
+	// a coding this program does not know is refused.
+	{
+		std::vector<uint32_t> sq(px);
+		for (size_t i = 0; i < px; i++)
+			sq[i] = static_cast<uint32_t>(cal.height_px[i].s_q30);
+		std::string data;
+		ck_assert(encode_plane(sq.data(), cal.width, cal.height, data).is_ok());
+		ck_assert(le(bytes, block_at(bytes, 1) + 16, 4) == 2);
+		const std::string old = with_block(bytes, 1, data, cal, 1);
+		Calibration from_old;
+		s = load_from_string(old, from_old, cal.width, cal.height);
+		ck_assert_msg(s.is_ok(), "%s", s.message().c_str());
+		ck_assert(std::memcmp(from_old.height_px.data(), cal.height_px.data(), px * sizeof(fringe_height_px)) == 0);
+		std::printf("compact file: s_q30 in %zu bytes by coding 2, %zu by coding 1\n",
+			    size_t(le(bytes, block_at(bytes, 1) + 20, 8)), data.size());
+		expect_fail(with_block(bytes, 1, data, cal, 3), "map s_q30 has coding 3, this program reads 1 or 2");
+		expect_fail(with_block(bytes, 2, data, cal, 2), "map m_um has coding 2, this program reads 1");
 	}
 	// The scalar fields are the YAML file's (one writer).
 	ck_assert(std::memcmp(&from_fcal.pattern, &cal.pattern, sizeof cal.pattern) == 0);

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <system_error>
@@ -132,7 +133,10 @@ constexpr size_t kTrailerLen = sizeof kTrailer - 1;
 constexpr const char *kMapNames[3] = {"ref_q16", "s_q30", "m_um"};
 constexpr size_t kNameLen = 8;                          // name, NUL padded
 constexpr size_t kBlockHead = kNameLen + 4 + 4 + 4 + 8 + 8; // name, cols, rows, coding, bytes, CRC-32
-constexpr uint32_t kCoding = 1;                         // io/plane_codec.hpp
+// Their codings (io/plane_codec.hpp): s_q30 by coding 2 with m_um as its
+// partner, the others by coding 1 (which an s_q30 of layout 1 files has).
+constexpr uint32_t kCodings[3] = {1, 2, 1};
+constexpr int kPartner[3] = {-1, 2, -1}; // the map a coding 2 map is predicted with
 
 bool is_compact(const std::string &bytes) { return bytes.compare(0, kMagicLen, kMagic) == 0; }
 
@@ -239,28 +243,46 @@ Status Calibration::build()
 	return Status::ok();
 }
 
-void Calibration::build_rays()
+void Calibration::build_rays(bool exact)
 {
 	// Camera rays, so a point costs two multiply-adds at run time:
-	// X = C + (h - C_z) * (d_x / d_z, d_y / d_z, 1) for the pixel's ray d.
+	// X = C + (h - C_z) * (d_x / d_z, d_y / d_z, 1) for the pixel's ray d,
+	// NaN where the ray does not reach the plane.
 	ray_xy.assign(camera.valid() ? size_t(width) * height * 2 : 0, std::numeric_limits<float>::quiet_NaN());
 	if (ray_xy.empty())
 		return;
-	// Rows [v0, v1), interleaved kRayLanes pixels at a time; bands of rows
-	// on the machine's cores (each pixel's ray is its own: any split gives
-	// the same values).
-	auto band = [this](uint32_t v0, uint32_t v1) {
+	// A ray costs an undistortion (up to 20 iterations). Unless exact, the
+	// rays are computed exactly at the corners of cells of kCell x kCell
+	// pixels and interpolated bilinearly inside. Bilinear interpolation
+	// reproduces 1, u, v and u v; for a function quadratic within the cell
+	// its error is largest at the cell's centre or the middle of an edge,
+	// so the cell is checked there (exact against interpolated): if a ray
+	// is off by more than tol (kRayToleranceMm over the largest distance
+	// |h - C_z| in the volume) or any of these rays misses the plane, the
+	// cell is split in four, down to 2 x 2, below that exact per pixel.
+	constexpr uint32_t kCell = 16;
+	const double reach = std::max(std::abs(volume_mm[0] - camera.C.z()), std::abs(volume_mm[1] - camera.C.z()));
+	const double tol = kRayToleranceMm / std::max(reach, 1.0);
+	auto ray = [this](double u, double v, double &x, double &y) { // false where it misses the plane
+		const Eigen::Vector3d d = camera.ray(u, v);
+		if (!(std::abs(d.z()) > 1e-9 && d.z() * (0.0 - camera.C.z()) > 0))
+			return false;
+		x = d.x() / d.z();
+		y = d.y() / d.z();
+		return true;
+	};
+	auto exact_rows = [&](uint32_t u0, uint32_t u1, uint32_t v0, uint32_t v1) {
 		constexpr int L = CameraModel::kRayLanes;
 		double u[L];
 		Eigen::Vector3d d[L];
 		for (uint32_t v = v0; v < v1; v++)
-			for (uint32_t u0 = 0; u0 < width; u0 += L) {
-				const int n = static_cast<int>(std::min<uint32_t>(L, width - u0));
+			for (uint32_t x0 = u0; x0 < u1; x0 += L) {
+				const int n = static_cast<int>(std::min<uint32_t>(L, u1 - x0));
 				for (int l = 0; l < n; l++)
-					u[l] = double(u0 + l);
+					u[l] = double(x0 + l);
 				camera.rays(u, double(v), n, d);
 				for (int l = 0; l < n; l++) {
-					const size_t i = size_t(v) * width + u0 + l;
+					const size_t i = size_t(v) * width + x0 + l;
 					if (std::abs(d[l].z()) > 1e-9 && d[l].z() * (0.0 - camera.C.z()) > 0) { // reaches the plane
 						ray_xy[2 * i] = static_cast<float>(d[l].x() / d[l].z());
 						ray_xy[2 * i + 1] = static_cast<float>(d[l].y() / d[l].z());
@@ -268,19 +290,70 @@ void Calibration::build_rays()
 				}
 			}
 	};
-	const uint32_t bands = std::max(1u, std::min({std::thread::hardware_concurrency(), 8u, height / 64}));
+	// The cell of g x g pixels at (u0, v0), clipped to the image.
+	std::function<void(uint32_t, uint32_t, uint32_t)> cell = [&](uint32_t u0, uint32_t v0, uint32_t g) {
+		const uint32_t u1 = std::min(width, u0 + g), v1 = std::min(height, v0 + g);
+		if (g <= 2)
+			return exact_rows(u0, u1, v0, v1);
+		const double U = u0, V = v0, G = g;
+		double cx[4], cy[4]; // corners: (U, V), (U + G, V), (U, V + G), (U + G, V + G)
+		bool ok = true;
+		for (int j = 0; j < 4 && ok; j++)
+			ok = ray(U + (j & 1) * G, V + (j >> 1) * G, cx[j], cy[j]);
+		// Checked at the centre and the four edges' middles, (s, t) in cell units.
+		static constexpr double kCheck[5][2] = {{0.5, 0.5}, {0.5, 0}, {0, 0.5}, {1, 0.5}, {0.5, 1}};
+		for (int j = 0; j < 5 && ok; j++) {
+			const double s = kCheck[j][0], t = kCheck[j][1];
+			double x, y;
+			ok = ray(U + s * G, V + t * G, x, y);
+			const double ix = (1 - t) * ((1 - s) * cx[0] + s * cx[1]) + t * ((1 - s) * cx[2] + s * cx[3]);
+			const double iy = (1 - t) * ((1 - s) * cy[0] + s * cy[1]) + t * ((1 - s) * cy[2] + s * cy[3]);
+			ok = ok && std::hypot(x - ix, y - iy) <= tol;
+		}
+		if (!ok) {
+			const uint32_t h = g / 2;
+			for (uint32_t j = 0; j < 4; j++)
+				if (u0 + (j & 1) * h < u1 && v0 + (j >> 1) * h < v1)
+					cell(u0 + (j & 1) * h, v0 + (j >> 1) * h, h);
+			return;
+		}
+		for (uint32_t v = v0; v < v1; v++) {
+			const double t = (v - V) / G;
+			const double lx = (1 - t) * cx[0] + t * cx[2], rx = (1 - t) * cx[1] + t * cx[3];
+			const double ly = (1 - t) * cy[0] + t * cy[2], ry = (1 - t) * cy[1] + t * cy[3];
+			for (uint32_t u = u0; u < u1; u++) {
+				const double s = (u - U) / G;
+				const size_t i = size_t(v) * width + u;
+				ray_xy[2 * i] = static_cast<float>(lx + s * (rx - lx));
+				ray_xy[2 * i + 1] = static_cast<float>(ly + s * (ry - ly));
+			}
+		}
+	};
+	// Bands of cell rows on the machine's cores (each cell is its own: any
+	// split gives the same values).
+	auto band = [&](uint32_t r0, uint32_t r1) {
+		for (uint32_t r = r0; r < r1; r++) {
+			if (exact)
+				exact_rows(0, width, r * kCell, std::min(height, (r + 1) * kCell));
+			else
+				for (uint32_t u0 = 0; u0 < width; u0 += kCell)
+					cell(u0, r * kCell, kCell);
+		}
+	};
+	const uint32_t rows = (height + kCell - 1) / kCell;
+	const uint32_t bands = std::max(1u, std::min({std::thread::hardware_concurrency(), 8u, rows / 4}));
 	std::vector<std::thread> workers;
 	try {
 		for (uint32_t j = 1; j < bands; j++)
-			workers.emplace_back(band, height * j / bands, height * (j + 1) / bands);
+			workers.emplace_back(band, rows * j / bands, rows * (j + 1) / bands);
 	} catch (const std::system_error &) { // no thread: this one does the rest
 	}
-	band(0, workers.empty() ? height : height / bands);
-	const uint32_t done = workers.empty() ? height : height * uint32_t(workers.size() + 1) / bands;
+	band(0, workers.empty() ? rows : rows / bands);
+	const uint32_t done = workers.empty() ? rows : rows * uint32_t(workers.size() + 1) / bands;
 	for (std::thread &t : workers)
 		t.join();
-	if (done < height)
-		band(done, height);
+	if (done < rows)
+		band(done, rows);
 }
 
 fringe_height_map Calibration::height_map() const
@@ -664,21 +737,25 @@ Status to_compact(const Calibration &c, std::string &bytes)
 	const size_t n = size_t(c.width) * c.height;
 	if (n == 0 || c.height_px.size() != n)
 		return {Error::Internal, "calibration: no height map to write"};
-	std::vector<uint32_t> plane(n);
+	std::vector<uint32_t> planes[3];
+	for (int k = 0; k < 3; k++) {
+		planes[k].resize(n);
+		for (size_t i = 0; i < n; i++) {
+			const fringe_height_px &p = c.height_px[i];
+			planes[k][i] = k == 0 ? p.ref_phase_q16 : static_cast<uint32_t>(k == 1 ? p.s_q30 : p.m_um);
+		}
+	}
 	std::vector<uint64_t> digests;
 	std::string blocks;
 	for (int k = 0; k < 3; k++) {
-		for (size_t i = 0; i < n; i++) {
-			const fringe_height_px &p = c.height_px[i];
-			plane[i] = k == 0 ? p.ref_phase_q16 : static_cast<uint32_t>(k == 1 ? p.s_q30 : p.m_um);
-		}
 		std::string block(kNameLen, '\0');
 		block.replace(0, std::strlen(kMapNames[k]), kMapNames[k]);
 		put32(block, c.width);
 		put32(block, c.height);
-		put32(block, kCoding);
+		put32(block, kCodings[k]);
 		std::string data;
-		Status s = encode_plane(plane.data(), c.width, c.height, data);
+		Status s = encode_plane(planes[k].data(), c.width, c.height, data,
+					kCodings[k] == 2 ? planes[kPartner[k]].data() : nullptr);
 		if (!s)
 			return s;
 		put64(block, data.size());
@@ -1135,6 +1212,7 @@ Status load_compact(const std::string &bytes, Calibration &out, uint32_t ew, uin
 	struct Block {
 		const char *name;
 		size_t at, size;
+		uint32_t coding;
 	} blk[3];
 	std::vector<uint64_t> digests;
 	size_t at = kPreamble + head;
@@ -1151,41 +1229,53 @@ Status load_compact(const std::string &bytes, Calibration &out, uint32_t ew, uin
 		if (cols != c.width || rows != c.height)
 			return bad("wrong size: map " + name + " is " + std::to_string(cols) + "x" + std::to_string(rows) +
 				   ", expected " + std::to_string(c.width) + "x" + std::to_string(c.height));
-		if (coding != kCoding)
+		if (coding != 1 && coding != kCodings[k])
 			return bad("the file is damaged: map " + name + " has coding " + std::to_string(coding) +
-				   ", this program reads " + std::to_string(kCoding));
+				   ", this program reads " +
+				   (kCodings[k] == 1 ? std::string("1") : "1 or " + std::to_string(kCodings[k])));
 		if (size > end - at - kBlockHead)
 			return bad("the file is damaged: map " + name + " claims " + std::to_string(size) + " bytes, " +
 				   std::to_string(end - at - kBlockHead) + " follow");
 		if (!(s = check_sum(hex64(digest), block_crc(h, h + kBlockHead, size), " in map " + name)))
 			return s;
 		digests.push_back(digest);
-		blk[k] = {kMapNames[k], at + kBlockHead, size};
+		blk[k] = {kMapNames[k], at + kBlockHead, size, static_cast<uint32_t>(coding)};
 		at += kBlockHead + size;
 	}
 	if (at != end)
 		return bad("the file is damaged: " + std::to_string(end - at) + " bytes between its maps and its end");
 	if (!(s = check_sum(checksum, content_hash(c, &digests), "")))
 		return s;
-	// The maps: decoded into exactly the camera's pixels.
+	// The maps: decoded into exactly the camera's pixels, a coding 2 map
+	// after its partner; the reference phase on a second core meanwhile.
 	const size_t n = size_t(c.width) * c.height;
-	std::vector<uint32_t> plane(n);
-	c.height_px.resize(n);
-	for (int k = 0; k < 3; k++) {
-		s = decode_plane(reinterpret_cast<const uint8_t *>(&bytes[blk[k].at]), blk[k].size, c.width, c.height,
-				 plane.data());
-		if (!s)
-			return bad("map " + std::string(blk[k].name) + ": " + s.message());
-		for (size_t i = 0; i < n; i++) {
-			fringe_height_px &p = c.height_px[i];
-			if (k == 0)
-				p.ref_phase_q16 = plane[i];
-			else if (k == 1)
-				p.s_q30 = static_cast<int32_t>(plane[i]);
-			else
-				p.m_um = static_cast<int32_t>(plane[i]);
-		}
+	std::vector<uint32_t> planes[3];
+	Status st[3];
+	auto decode = [&](int k) {
+		planes[k].resize(n);
+		const uint32_t *partner = blk[k].coding == 2 ? planes[kPartner[k]].data() : nullptr;
+		st[k] = decode_plane(reinterpret_cast<const uint8_t *>(&bytes[blk[k].at]), blk[k].size, c.width,
+				     c.height, planes[k].data(), partner);
+		if (!st[k])
+			st[k] = bad("map " + std::string(blk[k].name) + ": " + st[k].message());
+	};
+	std::thread ref;
+	try {
+		ref = std::thread(decode, 0);
+	} catch (const std::system_error &) { // no thread: this one does it
+		decode(0);
 	}
+	decode(2);
+	if (st[2])
+		decode(1);
+	if (ref.joinable())
+		ref.join();
+	for (int k : {0, 2, 1})
+		if (!st[k])
+			return st[k];
+	c.height_px.resize(n);
+	for (size_t i = 0; i < n; i++)
+		c.height_px[i] = {planes[0][i], static_cast<int32_t>(planes[1][i]), static_cast<int32_t>(planes[2][i])};
 	c.height_valid = 0;
 	for (const fringe_height_px &p : c.height_px)
 		c.height_valid += p.ref_phase_q16 != FRINGE_PHASE_INVALID;

@@ -96,8 +96,11 @@ struct Calibration {
 	// Builds height_px from the reference and a, b, then the rays.
 	// Error::Calibration when no pixel can be used.
 	Status build();
-	// ray_xy from the camera model.
-	void build_rays();
+	// ray_xy from the camera model: exact per pixel (exact) or by cells
+	// interpolated within kRayToleranceMm (calibration.cpp, build_rays).
+	void build_rays(bool exact = false);
+	// Lateral error allowed to interpolated rays, over the volume: 0.5 um.
+	static constexpr double kRayToleranceMm = 0.0005;
 	// The libfringe height map view over height_px.
 	fringe_height_map height_map() const;
 	uint32_t coding_length() const
