@@ -208,9 +208,10 @@ $(CALIB_LOAD_BIN): $(B)/tests/bench/bench_calib_load.o $(PLATFORM_AS) $(HOST_A) 
 	$(call say,LD,$@)
 	$(Q)$(CXX) $(LDFLAGS_SAN) -o $@ $< $(HOST_LINK)
 
-## bench-calib: calibration file size and load time, YAML and compact, 1280x960 and 4056x3040 (minutes; SIZES, RUNS, OUT)
+## bench-calib: calibration file size and load time, YAML and compact, 1280x960 and 4056x3040, s map codings, exact and cell rays (minutes; SIZES, RUNS, OUT)
 bench-calib: $(FRINGE_BIN) $(CALIB_LOAD_BIN)
-	$(Q)FRINGE=$(abspath $(FRINGE_BIN)) LOADER=$(abspath $(CALIB_LOAD_BIN)) OUT=$(or $(OUT),out/bench-calib) \
+	$(Q)FRINGE=$(abspath $(FRINGE_BIN)) LOADER=$(abspath $(CALIB_LOAD_BIN)) \
+		OUT=$(if $(filter command line environment,$(origin OUT)),$(OUT),out/bench-calib) \
 		$(if $(SIZES),SIZES="$(SIZES)") $(if $(RUNS),RUNS=$(RUNS)) bash tests/bench/calib_files.sh
 .PHONY: bench-calib
 
