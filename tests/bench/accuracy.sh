@@ -10,7 +10,8 @@
 # the worst pixel, and valid pixels outside the calibration's volume.
 #
 #   FRINGE=build/x86_64/bin/fringe N=50 SEED=1 OUT=out/bench-accuracy tests/bench/accuracy.sh
-# QUICK=1 runs 3 random scenes and no thesis scene (a smoke run).
+# QUICK=1 runs 3 random scenes and no thesis scene (a smoke run). JOBS=2 scenes
+# run at once; the set-up and the frames are kept in OUT and reused.
 set -euo pipefail
 fringe=${FRINGE:?set FRINGE to the fringe binary}
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -31,36 +32,59 @@ for s in plane_0 plane_10 plane_20 plane_30 plane_40 $THESIS; do
 done
 /usr/bin/python3 "$ROOT/tests/bench/random_scenes.py" "$out/scenes" "$N" "$SEED" "$rig"
 
-say "pattern, compensation and calibration on the harder head"
-"$fringe" pattern --quiet --out "$out/pattern"
-"$fringe" compensate --quiet --scene "$out/scenes/plane_0.yaml" --pattern "$out/pattern/pattern.yaml" --out "$out/comp"
 P=$out/scenes
-"$fringe" calibrate --quiet --reference $P/plane_0.yaml \
-	--targets $P/plane_10.yaml=10,$P/plane_20.yaml=20,$P/plane_30.yaml=30,$P/plane_40.yaml=40 \
-	--pattern "$out/pattern/pattern.yaml" --profile "$out/comp/profile.yaml" --out "$out/calib.yaml" \
-	--json > "$out/calib.json"
+# The set-up (pattern, compensation, calibration) is made once per OUT and
+# reused while calib.yaml is there; the scenes' frames (fringe sim) likewise
+# while frame.png is there and the scene file is unchanged, so a re-run
+# measures the decoder alone. Scenes run JOBS at a time (default 2).
+if [ ! -s "$out/calib.yaml" ] || [ ! -s "$out/calib.json" ]; then
+	say "pattern, compensation and calibration on the harder head"
+	"$fringe" pattern --quiet --out "$out/pattern"
+	"$fringe" compensate --quiet --scene "$out/scenes/plane_0.yaml" --pattern "$out/pattern/pattern.yaml" --out "$out/comp"
+	"$fringe" calibrate --quiet --reference $P/plane_0.yaml \
+		--targets $P/plane_10.yaml=10,$P/plane_20.yaml=20,$P/plane_30.yaml=30,$P/plane_40.yaml=40 \
+		--pattern "$out/pattern/pattern.yaml" --profile "$out/comp/profile.yaml" --out "$out/calib.yaml.tmp" \
+		--json > "$out/calib.json"
+	mv "$out/calib.yaml.tmp" "$out/calib.yaml"
+fi
 period=$(sed -n 's/^period: *\([0-9.]*\).*/\1/p' "$out/pattern/pattern.yaml" | head -1)
 period=${period:-16}
 
-names=$THESIS
-for ((i = 0; i < N; i++)); do names+=" $(printf 'random_%03d' $i)"; done
-: > "$out/results.jsonl"
-seed=100
-for sc in $names; do
-	seed=$((seed + 1))
-	d=$out/$sc
+# one scene: name and frame seed; writes $out/NAME/result.json
+scene() {
+	local sc=$1 seed=$2 d=$out/$1 rc=0
 	say "$sc"
-	"$fringe" sim --quiet --scene "$P/$sc.yaml" --pattern "$out/comp/pattern.png" --seed $seed --out "$d/truth"
-	rc=0
+	mkdir -p "$d"
+	# the frame is kept while its scene and seed are unchanged
+	if [ ! -s "$d/truth/frame.png" ] || ! { cat "$P/$sc.yaml"; echo "# seed $seed"; } | cmp -s - "$d/scene.yaml"; then
+		rm -rf "$d/truth" "$d/scene.yaml"
+		"$fringe" sim --quiet --scene "$P/$sc.yaml" --pattern "$out/comp/pattern.png" --seed "$seed" --out "$d/truth"
+		{ cat "$P/$sc.yaml"; echo "# seed $seed"; } > "$d/scene.yaml"
+	fi
 	"$fringe" decode --quiet --calib "$out/calib.yaml" --out "$d/dec" --outputs tiff,phase "$d/truth/frame.png" \
 		2> "$d/decode.err" || rc=$?
 	if [ $rc -ne 0 ]; then
 		printf '{"scene":"%s","refused":%d,"message":"%s"}\n' "$sc" $rc "$(head -c 200 "$d/decode.err" | tr '"\n' "' ")" \
-			>> "$out/results.jsonl"
-		continue
+			> "$d/result.json"
+		return 0
 	fi
 	"$fringe" eval --json --height "$d/dec/height.tiff" --truth "$d/truth" --phase "$d/dec/phase.tiff" \
-		--period "$period" >> "$out/results.jsonl"
+		--period "$period" > "$d/result.json"
+}
+export -f scene say
+export fringe out P period
+
+names=$THESIS
+for ((i = 0; i < N; i++)); do names+=" $(printf 'random_%03d' $i)"; done
+seed=100
+for sc in $names; do
+	seed=$((seed + 1))
+	rm -f "$out/$sc/result.json"
+	printf '%s %d\n' "$sc" $seed
+done | xargs -P "${JOBS:-2}" -n 2 bash -c 'scene "$0" "$1"'
+: > "$out/results.jsonl"
+for sc in $names; do
+	cat "$out/$sc/result.json" >> "$out/results.jsonl"
 done
 
 /usr/bin/python3 - "$out" <<'PYEOF'
