@@ -91,6 +91,68 @@ START_TEST(test_patch_and_edge)
 }
 END_TEST
 
+/* A silhouette: a face 3.3 fringes further from line 30 on, its first 3
+ * lines at positions 20..40 decoded with the order of the plane behind
+ * (0.3 fringe from it, 3 fringes from the face). Those lines agree within
+ * half a fringe with the 6 plane lines beyond the edge, which before the
+ * step test made a tie and kept them; across the edge the phase jumps by
+ * more than a continuous surface steps between lines, so the plane does not
+ * confirm them and they are dropped. Both sides of the true edge stay. */
+START_TEST(test_silhouette_borrows)
+{
+	static uint32_t phase[WD * HT];
+	static uint8_t flags[WD * HT];
+	uint32_t x, y, patch = 0;
+
+	init(FRINGE_VERTICAL, FRINGE_MODE_COLOUR, WD, HT);
+	for (y = 0; y < HT; y++)
+		for (x = 0; x < WD; x++) {
+			uint32_t p = (10u << 16) + x * 4096u + 1000u * y; /* a gentle slope across the lines */
+
+			if (y >= 30)
+				p += (3u << 16) + 19661u; /* 3.3 fringes */
+			if (y >= 30 && y < 33 && x >= 20 && x < 40)
+				p -= 3u << 16, patch++;
+			phase[y * WD + x] = p;
+			flags[y * WD + x] = FRINGE_PX_VALID;
+		}
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 0, HT, &(struct fringe_decode_out){.phase_q16 = phase, .flags = flags}),
+			 (int32_t)patch);
+	for (y = 0; y < HT; y++)
+		for (x = 0; x < WD; x++)
+			ck_assert_uint_eq(flags[y * WD + x], y >= 30 && y < 33 && x >= 20 && x < 40 ? FRINGE_PX_ORDER_2D
+												   : FRINGE_PX_VALID);
+}
+END_TEST
+
+/* Support: a strip of 3 lines between shadows (lines 14..19 and 23..28
+ * invalid) has no neighbour to contradict it and 2 to confirm it, fewer
+ * than the 4 a pixel needs: dropped. The 4-line strip below it (lines
+ * 29..32, the same shadow above) has 3 of its own confirming each pixel and
+ * the plane beyond: kept. */
+START_TEST(test_unsupported)
+{
+	static uint32_t phase[WD * HT];
+	static uint8_t flags[WD * HT];
+	uint32_t x, y;
+
+	init(FRINGE_VERTICAL, FRINGE_MODE_COLOUR, WD, HT);
+	for (y = 0; y < HT; y++)
+		for (x = 0; x < WD; x++) {
+			bool shadow = ((y >= 14 && y < 20) || (y >= 23 && y < 29)) && x >= 10 && x < 30;
+
+			phase[y * WD + x] = shadow ? FRINGE_PHASE_INVALID : (10u << 16) + x * 4096u;
+			flags[y * WD + x] = shadow ? FRINGE_PX_DARK : FRINGE_PX_VALID;
+		}
+	ck_assert_int_eq(fringe_decode_check_orders(&dec, 0, HT, &(struct fringe_decode_out){.phase_q16 = phase, .flags = flags}),
+			 3 * 20);
+	for (y = 20; y < 23; y++)
+		ck_assert_uint_eq(flags[y * WD + 15], FRINGE_PX_ORDER_2D);
+	for (y = 29; y < 33; y++)
+		ck_assert_uint_eq(flags[y * WD + 15], FRINGE_PX_VALID);
+}
+END_TEST
+
 START_TEST(test_any_split)
 {
 	static uint32_t phase[WD * HT];
@@ -197,6 +259,8 @@ int main(void)
 
 	tcase_add_test(tc, test_patch_and_edge);
 	tcase_add_test(tc, test_any_split);
+	tcase_add_test(tc, test_silhouette_borrows);
+	tcase_add_test(tc, test_unsupported);
 	tcase_add_test(tc, test_confidence);
 	tcase_add_test(tc, test_horizontal);
 	tcase_add_test(tc, test_grey_and_args);

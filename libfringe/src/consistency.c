@@ -6,13 +6,23 @@
  * whole fringes away (a silhouette, a colour-mixing edge) and is then wrong
  * by tens of millimetres with nothing on its own line to tell. The fringes
  * run across the lines, so on a continuous surface the absolute phase at the
- * same position of the neighbouring lines differs by a small fraction of a
- * fringe. The check counts, over the R lines on each side, the valid
- * neighbours within half a fringe (agree) and the others (disagree), and
- * drops the pixel when disagree > agree. At a true depth edge along the
+ * same position of the neighbouring lines changes by a small fraction of a
+ * fringe from one line to the next. The check walks, from the pixel, the R
+ * lines on each side: a valid neighbour within STEP_MAX_Q16 (1/4 fringe) of
+ * the last one that agreed on that side (the pixel itself to start with)
+ * agrees and carries the walk on, any other valid one disagrees; invalid
+ * ones are stepped over. The pixel is dropped when disagree > agree, or when
+ * fewer than AGREE_MIN neighbours agree. At a true depth edge along the
  * lines, a pixel next to it has the R lines of its own side agreeing and at
  * most R disagreeing: a tie, kept. A wrong patch of at most R lines has, at
  * each of its pixels, at most R - 1 agreeing and at least R + 1 disagreeing.
+ * The step (rather than half a fringe from the pixel's own phase) keeps a
+ * patch at a silhouette that carries the order of the surface behind, a
+ * fraction of a fringe off it, from counting that surface as support: the
+ * phase jumps there by more than a continuous surface steps (the harder
+ * head's steepest right steps are 0.16 fringe, sphere limbs). A pixel that
+ * few valid lines surround (a sliver between shadows) has nothing to
+ * confirm its order and is dropped too.
  *
  * It reads only the phase plane, which it never writes, and writes the flags
  * (and the confidence) of its own lines only: run over any split of the
@@ -31,6 +41,30 @@
 /* Positions per chunk: the counts live on the stack, the neighbour loops run
  * over contiguous positions (vectorised) for the default orientation. */
 #define CHUNK 256u
+
+/* The largest step of absolute phase between one line and the next (or the
+ * next valid one) on a continuous surface: 1/4 fringe, 16.16. */
+#define STEP_MAX_Q16 16384u
+
+/* The fewest confirming neighbours a valid pixel needs (of the 2R): a
+ * third. A patch decoded whole fringes off that the lines around it cannot
+ * contradict (they are invalid: a shadow, the mixed pixels of a silhouette)
+ * cannot confirm it either. */
+#define AGREE_MIN 4u
+
+/* One neighbour q on a side's walk away from the pixel: it confirms the
+ * order when it lies within STEP_MAX_Q16 of the last confirming pixel of
+ * that side (ref, which it then becomes), else it contradicts it if valid.
+ * Phases are below 2^31, so the difference cannot wrap into the window; an
+ * invalid q (0xFFFFFFFF) falls outside it. */
+static inline void step_one(uint32_t q, uint32_t *ref, uint8_t *agree, uint8_t *disagree)
+{
+	uint32_t near = q - *ref + (STEP_MAX_Q16 - 1u) < 2u * STEP_MAX_Q16 - 1u;
+
+	*agree = (uint8_t)(*agree + near);
+	*disagree = (uint8_t)(*disagree + ((q != FRINGE_PHASE_INVALID) & !near));
+	*ref = near ? q : *ref;
+}
 
 static uint8_t share_u8(uint32_t x, uint32_t full)
 {
@@ -101,41 +135,34 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 		uint32_t c0;
 
 		for (c0 = 0; c0 < len; c0 += CHUNK) {
-			uint32_t n = FRINGE__MIN(CHUNK, len - c0), j, l2;
+			uint32_t n = FRINGE__MIN(CHUNK, len - c0), j;
 			uint8_t agree[CHUNK], disagree[CHUNK];
+			uint32_t ref[CHUNK], side;
 			const uint32_t *own = phase + (size_t)line * lstep + (size_t)c0 * jstep;
 
 			memset(agree, 0, n);
 			memset(disagree, 0, n);
-			for (l2 = lo; l2 <= hi; l2++) {
-				const uint32_t *nb = phase + (size_t)l2 * lstep + (size_t)c0 * jstep;
+			for (side = 0; side < 2; side++) {
+				uint32_t d, hi_d = side ? hi - line : line - lo;
 
-				if (l2 == line)
-					continue;
-				if (jstep == 1) { /* the default orientation: contiguous, vectorised */
-					for (j = 0; j < n; j++) {
-						uint32_t q = nb[j], near = q - own[j] + 32767u < 65535u;
+				for (j = 0; j < n; j++)
+					ref[j] = own[j * jstep];
+				for (d = 1; d <= hi_d; d++) {
+					const uint32_t *nb = own + (side ? (ptrdiff_t)(d * lstep) : -(ptrdiff_t)(d * lstep));
 
-						agree[j] = (uint8_t)(agree[j] + near);
-						disagree[j] = (uint8_t)(disagree[j] + ((q != FRINGE_PHASE_INVALID) & !near));
+					if (jstep == 1) { /* the default orientation: contiguous, vectorised */
+						for (j = 0; j < n; j++)
+							step_one(nb[j], &ref[j], &agree[j], &disagree[j]);
+						continue;
 					}
-					continue;
-				}
-				for (j = 0; j < n; j++) {
-					uint32_t q = nb[j * jstep];
-					/* |q - p| < half a fringe; phases are below 2^31, so the
-					 * difference cannot wrap into the window; an invalid q
-					 * (0xFFFFFFFF) falls outside it */
-					uint32_t near = q - own[j * jstep] + 32767u < 65535u;
-
-					agree[j] = (uint8_t)(agree[j] + near);
-					disagree[j] = (uint8_t)(disagree[j] + ((q != FRINGE_PHASE_INVALID) & !near));
+					for (j = 0; j < n; j++)
+						step_one(nb[j * jstep], &ref[j], &agree[j], &disagree[j]);
 				}
 			}
 			for (j = 0; j < n; j++) {
 				uint8_t *f = flags + (size_t)line * lstep + (size_t)(c0 + j) * jstep;
 
-				if ((*f & FRINGE_PX_VALID) && disagree[j] > agree[j]) {
+				if ((*f & FRINGE_PX_VALID) && (disagree[j] > agree[j] || agree[j] < AGREE_MIN)) {
 					*f = (uint8_t)((*f & ~FRINGE_PX_VALID) | FRINGE_PX_ORDER_2D);
 					dropped++;
 				}

@@ -216,10 +216,13 @@ FRINGE_API int fringe_decode_period(const struct fringe_decoder *dec, const stru
 /* The 2-D order check (colour mode), a second pass once every line of the
  * frame is decoded (at least lines [line0 - R, line1 + R), R =
  * FRINGE_ORDER_CHECK_RADIUS, clipped to the frame). The fringes run across
- * the lines, so on a continuous surface a pixel's absolute phase agrees
- * within half a fringe with the valid pixels at the same position of the R
- * lines on either side; a pixel that more of them contradict than confirm
- * (a patch of at most R lines decoded whole fringes off) loses
+ * the lines, so on a continuous surface a pixel's absolute phase steps by a
+ * small fraction of a fringe from line to line; walking the R lines on
+ * either side, a valid pixel within 1/4 fringe of the last confirming one
+ * (the pixel itself first) confirms it, any other valid one contradicts it.
+ * A pixel that more of them contradict than confirm (a patch of at most R
+ * lines decoded whole fringes off, or one a fraction of a fringe off the
+ * surface behind a silhouette), or that fewer than 4 confirm, loses
  * FRINGE_PX_VALID and gets FRINGE_PX_ORDER_2D. A pixel beside a depth edge
  * along the lines ties and is kept. Reads out->phase_q16 (never written
  * here: a dropped pixel keeps its decoded phase, its flags say it is not
