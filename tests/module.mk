@@ -215,9 +215,9 @@ bench-calib: $(FRINGE_BIN) $(CALIB_LOAD_BIN)
 .PHONY: bench-calib
 
 # Coverage, mean-abs, gross, wrong-order rate and worst pixel per scene and over the random set.
-## bench-accuracy: accuracy on the harder sim head, thesis scenes + N=50 random ones (QUICK=1: 3; SEED, OUT)
+## bench-accuracy: accuracy on the harder sim head, thesis scenes + N=50 random ones, JOBS=2 at once, set-up and frames reused from OUT (QUICK=1: 3; SEED, OUT)
 bench-accuracy: $(FRINGE_BIN)
-	$(Q)FRINGE=$(FRINGE_BIN) N=$(or $(N),50) SEED=$(or $(SEED),1) QUICK=$(or $(QUICK),0) \
+	$(Q)FRINGE=$(FRINGE_BIN) N=$(or $(N),50) SEED=$(or $(SEED),1) QUICK=$(or $(QUICK),0) JOBS=$(or $(JOBS),2) \
 		OUT=$(or $(OUT),out/bench-accuracy) bash tests/bench/accuracy.sh
 .PHONY: bench-accuracy
 

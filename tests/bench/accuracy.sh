@@ -11,7 +11,8 @@
 #
 #   FRINGE=build/x86_64/bin/fringe N=50 SEED=1 OUT=out/bench-accuracy tests/bench/accuracy.sh
 # QUICK=1 runs 3 random scenes and no thesis scene (a smoke run). JOBS=2 scenes
-# run at once; the set-up and the frames are kept in OUT and reused.
+# run at once; the set-up and the frames are kept in OUT and reused (remove OUT
+# after changing the simulator or the calibration).
 set -euo pipefail
 fringe=${FRINGE:?set FRINGE to the fringe binary}
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
