@@ -210,6 +210,17 @@ START_TEST(test_coloured_surfaces)
 	frame_make(&f, &sp);
 	decode_with(&sp, &f, 0, &a, NULL);
 	decode_with(&sp, &f, 1, &b, surface);
+	{ /* with the stage off the surface colour is the same, and the decode as without it */
+		struct frame_out c;
+		uint8_t *surface_off = malloc(3 * n);
+
+		decode_with(&sp, &f, 0, &c, surface_off);
+		ck_assert(memcmp(a.o.phase_q16, c.o.phase_q16, 4 * n) == 0);
+		ck_assert(memcmp(a.o.flags, c.o.flags, n) == 0);
+		ck_assert(memcmp(surface, surface_off, 3 * n) == 0);
+		frame_out_free(&c);
+		free(surface_off);
+	}
 	for (i = 0; i < 4; i++) {
 		struct tally off, on;
 		/* the middle of the band's surface colour */
@@ -339,6 +350,11 @@ START_TEST(test_config)
 	cfg.colour.gain_max_q4 = 8;                    /* 0.5x */
 	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), FRINGE_ERR_INVAL);
 	cfg.colour.gain_max_q4 = 0;
+	cfg.colour.on = 0; /* off: the surface colour's windows are still resolved */
+	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), 0);
+	ck_assert(!dec.colour.on && dec.colour.ready);
+	ck_assert_uint_eq(dec.colour.window[2], 171);
+	cfg.colour.on = 1;
 	cfg.mode = FRINGE_MODE_GREY; /* no colours to lift */
 	ck_assert_int_eq(fringe_decoder_init(&dec, &cfg), FRINGE_ERR_INVAL);
 }

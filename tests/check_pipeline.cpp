@@ -143,11 +143,14 @@ START_TEST(pipeline_matches_the_steps)
 	co.axis = across ? CodingAxis::Columns : CodingAxis::Rows;
 	co.period_px = cal.period_q16 / 65536.0;
 	ck_assert(estimate_colour(want.frame, want.decode, co, want.colour).is_ok());
+	ck_assert(!want.decode.surface.empty()); // colour mode: the decoder's surface colour plane
 	PipelineOptions opt;
 	opt.colour = true;
-	for (unsigned threads : {1u, 2u, 5u}) {
+	// 0 threads: 2 threads, the decoder without its surface plane (the host's estimate)
+	for (unsigned threads : {1u, 2u, 5u, 0u}) {
 		Decoder dec;
-		ck_assert(dec.init(cfg, threads).is_ok());
+		ck_assert(dec.init(cfg, threads ? threads : 2u).is_ok());
+		dec.surface_colour = threads != 0;
 		for (int from_copy = 0; from_copy < 2; from_copy++) {
 			ScanResult r;
 			if (from_copy)
@@ -162,7 +165,13 @@ START_TEST(pipeline_matches_the_steps)
 			ck_assert(same(r.decode.quality, want.decode.quality));
 			ck_assert(same(r.height_mm, want.height_mm));
 			ck_assert(same(r.points, want.points));
-			ck_assert(same(r.colour, want.colour));
+			if (dec.surface_colour) {
+				ck_assert(r.colour.empty());
+				ck_assert(same(r.decode.surface, want.decode.surface));
+			} else {
+				ck_assert(r.decode.surface.empty());
+				ck_assert(same(r.colour, want.colour));
+			}
 			ck_assert_int_eq(r.decode.valid, want.decode.valid);
 		}
 	}

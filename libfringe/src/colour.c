@@ -62,9 +62,7 @@ int fringe__colour_init(struct fringe_colour_stage *cs, const struct fringe_colo
 	bool all_zero = true;
 
 	memset(cs, 0, sizeof(*cs));
-	if (!cfg || !cfg->on)
-		return 0;
-	if (cfg->on != 1 || !pat || pat->count == 0)
+	if (!cfg || cfg->on > 1u || !pat || pat->count == 0)
 		return FRINGE_ERR_INVAL;
 	for (c = 0; c < 3; c++)
 		all_zero = all_zero && cfg->response_q12[c] == 0;
@@ -97,7 +95,8 @@ int fringe__colour_init(struct fringe_colour_stage *cs, const struct fringe_colo
 		cs->window[c] = FRINGE__MAX(w, 2u);
 		cs->wb_q12[c] = all_zero ? 4096u : (4096u * 4096u + cfg->response_q12[c] / 2u) / cfg->response_q12[c];
 	}
-	cs->on = 1;
+	cs->on = cfg->on;
+	cs->ready = 1;
 	cs->lift_u8 = cfg->lift_u8 ? cfg->lift_u8 : DEFAULT_LIFT_U8;
 	cs->gain_max_q8 = (uint32_t)(cfg->gain_max_q4 ? cfg->gain_max_q4 : DEFAULT_GAIN_MAX_Q4) << 4;
 	if (cs->gain_max_q8 < 256u)
@@ -389,7 +388,7 @@ bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *sr
 		}
 	}
 	write_refl(r, nb, len, refl_rgb);
-	if (!lift)
+	if (!lift || !lifted_rgb)
 		return false;
 	for (j = 0, p = src; j < len; j++, p += step) {
 		const uint16_t *gb = g + 3u * (j / BLOCK);
@@ -428,7 +427,7 @@ void fringe__colour(const struct fringe_decoder *dec, struct fringe__line *line)
 	if (refl && istep == 1) /* the surface's line is contiguous: written in place */
 		refl = line->out->surface_rgb + 3u * o;
 	line->lifted = fringe__colour_line(&dec->colour, p, step, ri, 2u - ri, len, c->saturation_max, line->colour_ws,
-					   line->lifted_rgb, refl);
+					   dec->colour.on ? line->lifted_rgb : NULL, refl);
 	if (!refl || istep == 1)
 		return;
 	for (j = 0; j < len; j++, o += istep) {

@@ -105,15 +105,16 @@ static void *take(uint8_t *ws, size_t *o, size_t bytes)
 
 /* Carves the arrays of a line of len pixels from ws (NULL: only counts);
  * returns the bytes they take. */
-static size_t line_carve(uint32_t len, uint32_t taps, bool colour, uint8_t *ws, struct fringe__line *line)
+static size_t line_carve(uint32_t len, uint32_t taps, const struct fringe_colour_stage *cs, uint8_t *ws,
+			 struct fringe__line *line)
 {
 	size_t o = 0;
 
 	line->len = len;
-	line->lifted_rgb = colour ? take(ws, &o, 3u * len) : NULL;
+	line->lifted_rgb = cs->on ? take(ws, &o, 3u * len) : NULL;
 	line->lifted = false;
 	/* the stage's scratch, then the reflectance of the line (3 len) */
-	line->colour_ws = colour ? take(ws, &o, fringe__colour_workspace(len) + 3u * len) : NULL;
+	line->colour_ws = cs->ready ? take(ws, &o, fringe__colour_workspace(len) + 3u * len) : NULL;
 	line->fr_max = len / 2u + 4u; /* one per minimum, the end partials and fragments */
 	line->v_pad = take(ws, &o, len + taps);
 	line->code = take(ws, &o, len);
@@ -141,13 +142,13 @@ FRINGE_API size_t fringe_decode_workspace_size(const struct fringe_decoder *dec)
 
 	if (!dec || dec->line_len == 0)
 		return 0;
-	return line_carve(dec->line_len, dec->taps, dec->colour.on, NULL, &line);
+	return line_carve(dec->line_len, dec->taps, &dec->colour, NULL, &line);
 }
 
 /* One line through the stages. */
 static int32_t decode_line(const struct fringe_decoder *dec, struct fringe__line *line)
 {
-	if (dec->colour.on)
+	if (dec->colour.on || (dec->colour.ready && line->out->surface_rgb))
 		fringe__colour(dec, line);
 	fringe__gather(dec, line);
 	fringe__lowpass(dec, line);
@@ -181,9 +182,9 @@ FRINGE_API int32_t fringe_decode_lines(const struct fringe_decoder *dec, const s
 		return FRINGE_ERR_INVAL;
 	if (!work || ((uintptr_t)work & 7u))
 		return FRINGE_ERR_INVAL;
-	if (work_size < line_carve(dec->line_len, dec->taps, dec->colour.on, NULL, &line))
+	if (work_size < line_carve(dec->line_len, dec->taps, &dec->colour, NULL, &line))
 		return FRINGE_ERR_NOMEM;
-	line_carve(dec->line_len, dec->taps, dec->colour.on, (uint8_t *)work, &line);
+	line_carve(dec->line_len, dec->taps, &dec->colour, (uint8_t *)work, &line);
 	line.img = img;
 	line.out = out;
 	line.k = fringe__kernels_of(dec->cfg.simd);

@@ -26,8 +26,8 @@ struct DecodeResult {
 	cv::Mat norm;     // CV_16UC1 normalised intensity, q15
 	cv::Mat wrapped;  // CV_16UC1 wrapped phase, turn16
 	cv::Mat order;    // CV_16UC1 fringe order
-	// With the colour stage on (fringe/colour.h), always:
-	cv::Mat surface;  // CV_8UC3, BGR: surface colour, DN under white light of the pattern's peak
+	// Colour mode, unless Decoder::surface_colour is off:
+	cv::Mat surface;  // CV_8UC3, BGR: surface colour (fringe/colour.h), DN under white light of the pattern's peak
 	long valid = 0;   // number of valid pixels
 	long order_2d_dropped = 0; // pixels the 2-D order check took the validity of
 	fringe_decode_stats stats{}; // evidence behind the orders (colour mode), whole frame
@@ -55,6 +55,9 @@ public:
 	// The 2-D order check after the decode (fringe_decode_check_orders);
 	// off only to measure what it does.
 	bool check_orders = true;
+	// The surface colour plane (colour mode, stage on or off): off for a
+	// caller that needs no colour.
+	bool surface_colour = true;
 	unsigned threads() const { return threads_; }
 
 private:

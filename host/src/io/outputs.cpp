@@ -253,7 +253,7 @@ Status write_outputs(const ScanResult &r, const OutputOptions &opt, const std::s
 				    normals)))
 			return s;
 	}
-	if (opt.albedo && !r.decode.surface.empty()) { // only with the colour stage (a calibration with the mixing)
+	if (opt.albedo && !r.decode.surface.empty()) { // the decoder's surface colour (colour mode)
 		if (!(s = write_image(rd.path("albedo.png"), r.decode.surface)))
 			return s;
 	}

@@ -36,10 +36,12 @@ Status process_frame(const calib::Calibration &cal, const Decoder &dec, const fr
 	Status s = calib::apply_begin(cal, r);
 	if (!s)
 		return s;
-	// The colour along rows in the bands; along columns (horizontal
+	// The surface colour is the decoder's (colour mode); the host's estimate
+	// only without it: along rows in the bands, along columns (horizontal
 	// fringes) it needs whole columns, so after the bands.
 	const double period = opt.colour_opt.period_px > 0 ? opt.colour_opt.period_px : cal.period_q16 / 65536.0;
-	const bool colour = opt.colour && !dec.state().colour.on && period >= 2 && period < 4096;
+	const bool colour = opt.colour && !(dec.state().colour.ready && dec.surface_colour) && period >= 2 &&
+			    period < 4096;
 	const bool colour_rows = dec.state().cfg.orientation != FRINGE_HORIZONTAL;
 	if (colour)
 		r.colour.create(int(frame.height), int(frame.width), CV_8UC3);

@@ -4,7 +4,8 @@
 // (RGB888 or BGR888, its stride; no full-frame copy first), and right after
 // it, while its rows are in cache, the same thread copies them into the
 // result's BGR frame, computes their heights and points (calib::apply_rows)
-// and their surface colour. What is judged on the whole frame
+// and, without the decoder's surface colour plane, the host's estimate of
+// it (io/colour.hpp). What is judged on the whole frame
 // (calib::check_frame, then calib::apply_end on the counts the bands kept)
 // is left to the caller, as after a plain decode (finish_result). The
 // planes are the same as decoding, calib::apply and estimate_colour (with
@@ -20,7 +21,7 @@ namespace fringe {
 
 struct PipelineOptions {
 	bool stages = false; // the decoder's stage planes too
-	bool colour = false; // ScanResult::colour (the points' colour) when the decoder's colour stage is off
+	bool colour = false; // ScanResult::colour (the points' colour) when the decoder gives no surface plane
 	ColourOptions colour_opt;
 };
 

@@ -48,7 +48,9 @@ extern "C" {
 #endif
 
 /* Stage parameters; zero means default, and on == 0 leaves the decoder as
- * it was without the stage (bit for bit). */
+ * it was without the stage (bit for bit): nothing is lifted, and the
+ * reflectance of step 3 is still the surface colour plane when the caller
+ * asks for it (fringe_decode_out.surface_rgb), the same as with the stage on. */
 struct fringe_colour_config {
 	uint8_t on;              /* 1: the stage runs */
 	uint8_t lift_u8;         /* lift as a fraction of 256; default 115 (0.45) */
@@ -61,7 +63,8 @@ struct fringe_colour_config {
 
 /* The stage as resolved by fringe_decoder_init() (private fields). */
 struct fringe_colour_stage {
-	uint8_t on;
+	uint8_t on;           /* lift the weakly reflected channels */
+	uint8_t ready;        /* colour mode: the reflectance (surface colour) can be estimated */
 	uint8_t lit[3];       /* the pattern lights camera channel R, G, B with some colour */
 	uint32_t window[3];   /* W of R, G, B, px */
 	uint32_t lift_u8, gain_max_q8, val_min;

@@ -147,7 +147,9 @@ struct fringe_decode_out {
 				      0 where not valid */
 	uint8_t *surface_rgb;      /* 3 bytes (R, G, B) per pixel: the surface colour estimate of the
 				      colour stage (fringe/colour.h), DN under white light of the
-				      pattern's peak; written only when the stage is on */
+				      pattern's peak; colour mode only, with the stage on or off
+				      (on: also costs the lifted lines' decode, off: the estimate
+				      alone, about 12 instructions per pixel) */
 };
 
 /* Filter taps at most (the kernel covers +- 3 sigma). */
