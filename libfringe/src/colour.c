@@ -172,10 +172,10 @@ static uint32_t span_max(const uint8_t *q, uint32_t i0, uint32_t i1)
 }
 
 /* The brighter V (vh: the half blocks', 2 nb) of the 24 px on each side of
- * the span centred on half block i: its neighbouring fringes; 0 when one
- * side is dark (below half of val_min: the span is the edge of a shadow)
- * or beyond the line. */
-static uint32_t light_beside(const uint8_t *vh, uint32_t nb, uint32_t i, uint32_t val_min)
+ * the span centred on half block i: its neighbouring fringes, and in *mean
+ * the two sides' mean; 0 when one side is dark (below half of val_min: the
+ * span is the edge of a shadow) or beyond the line. */
+static uint32_t light_beside(const uint8_t *vh, uint32_t nb, uint32_t i, uint32_t val_min, uint32_t *mean)
 {
 	uint32_t l, r;
 
@@ -183,6 +183,7 @@ static uint32_t light_beside(const uint8_t *vh, uint32_t nb, uint32_t i, uint32_
 		return 0;
 	l = span_max(vh, i - 4u, i - 2u);
 	r = span_max(vh, i + 2u, i + 4u);
+	*mean = (l + r + 1u) / 2u;
 	return 2u * FRINGE__MIN(l, r) >= val_min ? FRINGE__MAX(l, r) : 0u;
 }
 
@@ -234,8 +235,9 @@ static uint32_t block_rmax(const struct fringe_colour_stage *cs, const uint8_t *
  * a span of 3 half blocks (24 px, 1.2 periods at 20 px) whose V (vh) stays
  * below t, above half of val_min (a shadow's noise), with light on both
  * sides (light_beside) and, when rel_u8 is not 0, below rel_u8 / 256 of
- * the brighter side, is a fringe of the channels that reach half its V
- * there (hc). dl, dr (3 nb each): each block's distance in blocks to the
+ * the two sides' mean (a dip: shading that falls along the line makes a
+ * fringe darker than the one on its bright side, not than both sides'
+ * mean), is a fringe of the channels that reach half its V there (hc). dl, dr (3 nb each): each block's distance in blocks to the
  * nearest faint fringe of c before and after it; e: nb of scratch.
  * Returns false when there is none. */
 static bool mark_faint(const struct fringe_colour_stage *cs, const uint8_t *vh, const uint8_t *hc, const uint8_t *t,
@@ -248,12 +250,11 @@ static bool mark_faint(const struct fringe_colour_stage *cs, const uint8_t *vh, 
 		uint8_t f[3] = {0, 0, 0};
 
 		for (i = 2u * b; i < 2u * b + 2u; i++) {
-			uint32_t i0 = i > 0 ? i - 1u : i, i1 = i + 1u < 2u * nb ? i + 1u : i, v = span_max(vh, i0, i1), side;
+			uint32_t i0 = i > 0 ? i - 1u : i, i1 = i + 1u < 2u * nb ? i + 1u : i, v = span_max(vh, i0, i1), mean = 0;
 
 			if (v >= t[b] || 2u * v < cs->val_min)
 				continue;
-			side = light_beside(vh, nb, i, cs->val_min);
-			if (side == 0 || (rel_u8 && 256u * v >= rel_u8 * side))
+			if (light_beside(vh, nb, i, cs->val_min, &mean) == 0 || (rel_u8 && 256u * v >= rel_u8 * mean))
 				continue;
 			for (c = 0; c < 3; c++)
 				f[c] = (uint8_t)(f[c] || 2u * span_max(hc + (size_t)c * 2u * nb, i0, i1) >= v);
