@@ -147,6 +147,53 @@ START_TEST(test_white_unchanged)
 }
 END_TEST
 
+/* A grey surface shaded along the line like a sphere (cos falloff over
+ * half a period of 700 px, 1 down to 0.2 and back): its surface colour
+ * stays grey (S <= 0.15) at 99 % of the valid pixels. */
+static void shade_rows(uint32_t row, uint32_t len, double *edge, double *albedo, double (*ov)[3], void *user)
+{
+	uint32_t u, c;
+
+	(void)row;
+	(void)edge;
+	(void)albedo;
+	(void)user;
+	for (u = 0; u < len; u++)
+		for (c = 0; c < 3; c++)
+			ov[u][c] = 0.6 + 0.4 * cos(6.283185307179586 * u / 700.0);
+}
+
+START_TEST(test_grey_shaded)
+{
+	struct frame_spec sp;
+	struct frame f;
+	struct frame_out a;
+	size_t n = (size_t)W * ROWS, i, valid = 0, grey = 0;
+	uint8_t *surface = malloc(3 * n);
+
+	spec_of(&sp, NULL, 2.0);
+	sp.damage = shade_rows;
+	frame_make(&f, &sp);
+	decode_with(&sp, &f, 0, &a, surface);
+	for (i = 0; i < n; i++) {
+		uint8_t s, v;
+		uint16_t h;
+
+		if (!(a.o.flags[i] & FRINGE_PX_VALID))
+			continue;
+		fringe_rgb_to_hsv(surface[3 * i], surface[3 * i + 1], surface[3 * i + 2], &h, &s, &v);
+		valid++;
+		grey += s <= 38;
+	}
+	printf("  shaded grey: surface colour grey at %.4f of %zu valid pixels\n", (double)grey / valid, valid);
+	ck_assert_uint_ge(valid, n / 2);
+	ck_assert_uint_ge(grey, valid - valid / 100); /* the rule before (brighter side): 38 % tinted */
+	frame_out_free(&a);
+	frame_free(&f);
+	free(surface);
+}
+END_TEST
+
 /* A white surface whose fringes the camera sees up to 1.45 times wider
  * than the calibrated period (a slope: the scale falls along the line),
  * with a shadow: the windows sized for the period miss some channel's
@@ -370,6 +417,7 @@ int main(void)
 	tcase_set_timeout(tc, 60);
 	tcase_add_test(tc, test_white_unchanged);
 	tcase_add_test(tc, test_white_stretched);
+	tcase_add_test(tc, test_grey_shaded);
 	tcase_add_test(tc, test_coloured_surfaces);
 	tcase_add_test(tc, test_band_split);
 	tcase_add_test(tc, test_config);

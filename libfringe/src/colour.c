@@ -50,6 +50,12 @@
 /* A channel below this fraction of the strongest (of 256: 0.85) makes the
  * colour saturated (S > 0.15): it needs a dim fringe of its own to stay. */
 #define COLOUR_U8 218u
+/* A fringe is dim for the colour when below this fraction (of 256: 0.75)
+ * of its two sides' mean. Measured on the demo scenes (cloud points with
+ * S > 0.15): 0.85 left 0.58 % on the grey cuboid and 4.1 % on the shaded
+ * sphere, 0.75 leaves 0.48 % and 3.2 % and keeps the pastel blocks'
+ * tints; 0.55 washes the pastels out to grey. */
+#define DIP_U8 192u
 
 /* Blocks of BLOCK px (0.8 of the default camera period): the reflectance is estimated per block, which costs
  * one comparison per pixel and channel; the windows are whole blocks. */
@@ -371,10 +377,10 @@ bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *sr
 	}
 	/* the colour of a block not lifted: a channel below ths takes the higher
 	 * of its two windows (both sides: more of its fringes), and still below
-	 * ths without a dim fringe of its own (below ths and 0.85 of a
-	 * neighbouring fringe: not shading) in its window it is as
+	 * ths without a dim fringe of its own (below ths and DIP_U8 of its
+	 * neighbouring fringes' mean: not shading) in its window it is as
 	 * strong as the strongest: its windows missed its fringes */
-	any = mark_faint(cs, vh, hc, ths, COLOUR_U8, nb, e, dl, dr);
+	any = mark_faint(cs, vh, hc, ths, DIP_U8, nb, e, dl, dr);
 	for (b = 0; b < nb; b++) {
 		uint32_t rmax = block_rmax(cs, r, nb, b);
 

@@ -35,8 +35,9 @@
  *      light, white balanced) is the cloud's colour, free of the fringes;
  *      where a channel is not lifted and below 0.85 of the strongest, it
  *      is the higher of its two windows, and the strongest's value when no
- *      dim fringe of its own colour lies within W_c (a grey surface stays
- *      grey).
+ *      dim fringe of its own colour (below 0.75 of its two neighbours'
+ *      mean: a dip, which shading along the line does not make) lies
+ *      within W_c (a grey surface stays grey).
  */
 #ifndef FRINGE_COLOUR_H
 #define FRINGE_COLOUR_H
