@@ -148,8 +148,9 @@ struct fringe_decode_out {
 	uint8_t *surface_rgb;      /* 3 bytes (R, G, B) per pixel: the surface colour estimate of the
 				      colour stage (fringe/colour.h), DN under white light of the
 				      pattern's peak; colour mode only, with the stage on or off
-				      (on: also costs the lifted lines' decode, off: the estimate
-				      alone, about 12 instructions per pixel) */
+				      (off: the estimate alone, 75 instructions per pixel on a grey
+				      1280 x 960 frame, 84 on the coloured demo scene; on: the lifted
+				      lines' decode too) */
 };
 
 /* Filter taps at most (the kernel covers +- 3 sigma). */
