@@ -50,6 +50,12 @@
 /* A channel below this fraction of the strongest (of 256: 0.85) makes the
  * colour saturated (S > 0.15): it needs a dim fringe of its own to stay. */
 #define COLOUR_U8 218u
+/* A fringe is dim for the colour when below this fraction (of 256: 0.75)
+ * of its two sides' mean. Measured on the demo scenes (cloud points with
+ * S > 0.15): 0.85 left 0.58 % on the grey cuboid and 4.1 % on the shaded
+ * sphere, 0.75 leaves 0.48 % and 3.2 % and keeps the pastel blocks'
+ * tints; 0.55 washes the pastels out to grey. */
+#define DIP_U8 192u
 
 /* Blocks of BLOCK px (0.8 of the default camera period): the reflectance is estimated per block, which costs
  * one comparison per pixel and channel; the windows are whole blocks. */
@@ -62,9 +68,7 @@ int fringe__colour_init(struct fringe_colour_stage *cs, const struct fringe_colo
 	bool all_zero = true;
 
 	memset(cs, 0, sizeof(*cs));
-	if (!cfg || !cfg->on)
-		return 0;
-	if (cfg->on != 1 || !pat || pat->count == 0)
+	if (!cfg || cfg->on > 1u || !pat || pat->count == 0)
 		return FRINGE_ERR_INVAL;
 	for (c = 0; c < 3; c++)
 		all_zero = all_zero && cfg->response_q12[c] == 0;
@@ -97,7 +101,8 @@ int fringe__colour_init(struct fringe_colour_stage *cs, const struct fringe_colo
 		cs->window[c] = FRINGE__MAX(w, 2u);
 		cs->wb_q12[c] = all_zero ? 4096u : (4096u * 4096u + cfg->response_q12[c] / 2u) / cfg->response_q12[c];
 	}
-	cs->on = 1;
+	cs->on = cfg->on;
+	cs->ready = 1;
 	cs->lift_u8 = cfg->lift_u8 ? cfg->lift_u8 : DEFAULT_LIFT_U8;
 	cs->gain_max_q8 = (uint32_t)(cfg->gain_max_q4 ? cfg->gain_max_q4 : DEFAULT_GAIN_MAX_Q4) << 4;
 	if (cs->gain_max_q8 < 256u)
@@ -173,10 +178,10 @@ static uint32_t span_max(const uint8_t *q, uint32_t i0, uint32_t i1)
 }
 
 /* The brighter V (vh: the half blocks', 2 nb) of the 24 px on each side of
- * the span centred on half block i: its neighbouring fringes; 0 when one
- * side is dark (below half of val_min: the span is the edge of a shadow)
- * or beyond the line. */
-static uint32_t light_beside(const uint8_t *vh, uint32_t nb, uint32_t i, uint32_t val_min)
+ * the span centred on half block i: its neighbouring fringes, and in *mean
+ * the two sides' mean; 0 when one side is dark (below half of val_min: the
+ * span is the edge of a shadow) or beyond the line. */
+static uint32_t light_beside(const uint8_t *vh, uint32_t nb, uint32_t i, uint32_t val_min, uint32_t *mean)
 {
 	uint32_t l, r;
 
@@ -184,6 +189,7 @@ static uint32_t light_beside(const uint8_t *vh, uint32_t nb, uint32_t i, uint32_
 		return 0;
 	l = span_max(vh, i - 4u, i - 2u);
 	r = span_max(vh, i + 2u, i + 4u);
+	*mean = (l + r + 1u) / 2u;
 	return 2u * FRINGE__MIN(l, r) >= val_min ? FRINGE__MAX(l, r) : 0u;
 }
 
@@ -235,8 +241,9 @@ static uint32_t block_rmax(const struct fringe_colour_stage *cs, const uint8_t *
  * a span of 3 half blocks (24 px, 1.2 periods at 20 px) whose V (vh) stays
  * below t, above half of val_min (a shadow's noise), with light on both
  * sides (light_beside) and, when rel_u8 is not 0, below rel_u8 / 256 of
- * the brighter side, is a fringe of the channels that reach half its V
- * there (hc). dl, dr (3 nb each): each block's distance in blocks to the
+ * the two sides' mean (a dip: shading that falls along the line makes a
+ * fringe darker than the one on its bright side, not than both sides'
+ * mean), is a fringe of the channels that reach half its V there (hc). dl, dr (3 nb each): each block's distance in blocks to the
  * nearest faint fringe of c before and after it; e: nb of scratch.
  * Returns false when there is none. */
 static bool mark_faint(const struct fringe_colour_stage *cs, const uint8_t *vh, const uint8_t *hc, const uint8_t *t,
@@ -249,12 +256,11 @@ static bool mark_faint(const struct fringe_colour_stage *cs, const uint8_t *vh, 
 		uint8_t f[3] = {0, 0, 0};
 
 		for (i = 2u * b; i < 2u * b + 2u; i++) {
-			uint32_t i0 = i > 0 ? i - 1u : i, i1 = i + 1u < 2u * nb ? i + 1u : i, v = span_max(vh, i0, i1), side;
+			uint32_t i0 = i > 0 ? i - 1u : i, i1 = i + 1u < 2u * nb ? i + 1u : i, v = span_max(vh, i0, i1), mean = 0;
 
 			if (v >= t[b] || 2u * v < cs->val_min)
 				continue;
-			side = light_beside(vh, nb, i, cs->val_min);
-			if (side == 0 || (rel_u8 && 256u * v >= rel_u8 * side))
+			if (light_beside(vh, nb, i, cs->val_min, &mean) == 0 || (rel_u8 && 256u * v >= rel_u8 * mean))
 				continue;
 			for (c = 0; c < 3; c++)
 				f[c] = (uint8_t)(f[c] || 2u * span_max(hc + (size_t)c * 2u * nb, i0, i1) >= v);
@@ -371,10 +377,10 @@ bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *sr
 	}
 	/* the colour of a block not lifted: a channel below ths takes the higher
 	 * of its two windows (both sides: more of its fringes), and still below
-	 * ths without a dim fringe of its own (below ths and 0.85 of a
-	 * neighbouring fringe: not shading) in its window it is as
+	 * ths without a dim fringe of its own (below ths and DIP_U8 of its
+	 * neighbouring fringes' mean: not shading) in its window it is as
 	 * strong as the strongest: its windows missed its fringes */
-	any = mark_faint(cs, vh, hc, ths, COLOUR_U8, nb, e, dl, dr);
+	any = mark_faint(cs, vh, hc, ths, DIP_U8, nb, e, dl, dr);
 	for (b = 0; b < nb; b++) {
 		uint32_t rmax = block_rmax(cs, r, nb, b);
 
@@ -389,7 +395,7 @@ bool fringe__colour_line(const struct fringe_colour_stage *cs, const uint8_t *sr
 		}
 	}
 	write_refl(r, nb, len, refl_rgb);
-	if (!lift)
+	if (!lift || !lifted_rgb)
 		return false;
 	for (j = 0, p = src; j < len; j++, p += step) {
 		const uint16_t *gb = g + 3u * (j / BLOCK);
@@ -428,7 +434,7 @@ void fringe__colour(const struct fringe_decoder *dec, struct fringe__line *line)
 	if (refl && istep == 1) /* the surface's line is contiguous: written in place */
 		refl = line->out->surface_rgb + 3u * o;
 	line->lifted = fringe__colour_line(&dec->colour, p, step, ri, 2u - ri, len, c->saturation_max, line->colour_ws,
-					   line->lifted_rgb, refl);
+					   dec->colour.on ? line->lifted_rgb : NULL, refl);
 	if (!refl || istep == 1)
 		return;
 	for (j = 0; j < len; j++, o += istep) {

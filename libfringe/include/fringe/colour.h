@@ -35,8 +35,9 @@
  *      light, white balanced) is the cloud's colour, free of the fringes;
  *      where a channel is not lifted and below 0.85 of the strongest, it
  *      is the higher of its two windows, and the strongest's value when no
- *      dim fringe of its own colour lies within W_c (a grey surface stays
- *      grey).
+ *      dim fringe of its own colour (below 0.75 of its two neighbours'
+ *      mean: a dip, which shading along the line does not make) lies
+ *      within W_c (a grey surface stays grey).
  */
 #ifndef FRINGE_COLOUR_H
 #define FRINGE_COLOUR_H
@@ -48,7 +49,9 @@ extern "C" {
 #endif
 
 /* Stage parameters; zero means default, and on == 0 leaves the decoder as
- * it was without the stage (bit for bit). */
+ * it was without the stage (bit for bit): nothing is lifted, and the
+ * reflectance of step 3 is still the surface colour plane when the caller
+ * asks for it (fringe_decode_out.surface_rgb), the same as with the stage on. */
 struct fringe_colour_config {
 	uint8_t on;              /* 1: the stage runs */
 	uint8_t lift_u8;         /* lift as a fraction of 256; default 115 (0.45) */
@@ -61,7 +64,8 @@ struct fringe_colour_config {
 
 /* The stage as resolved by fringe_decoder_init() (private fields). */
 struct fringe_colour_stage {
-	uint8_t on;
+	uint8_t on;           /* lift the weakly reflected channels */
+	uint8_t ready;        /* colour mode: the reflectance (surface colour) can be estimated */
 	uint8_t lit[3];       /* the pattern lights camera channel R, G, B with some colour */
 	uint32_t window[3];   /* W of R, G, B, px */
 	uint32_t lift_u8, gain_max_q8, val_min;

@@ -147,7 +147,10 @@ struct fringe_decode_out {
 				      0 where not valid */
 	uint8_t *surface_rgb;      /* 3 bytes (R, G, B) per pixel: the surface colour estimate of the
 				      colour stage (fringe/colour.h), DN under white light of the
-				      pattern's peak; written only when the stage is on */
+				      pattern's peak; colour mode only, with the stage on or off
+				      (off: the estimate alone, 75 instructions per pixel on a grey
+				      1280 x 960 frame, 84 on the coloured demo scene; on: the lifted
+				      lines' decode too) */
 };
 
 /* Filter taps at most (the kernel covers +- 3 sigma). */
