@@ -18,7 +18,7 @@
 #define MAXW 257
 #define GUARD 0xA5
 
-static const uint32_t all_paths[] = {FRINGE_SIMD_C, FRINGE_SIMD_AVX2, FRINGE_SIMD_NEON};
+static const uint32_t all_paths[] = {FRINGE_SIMD_C, FRINGE_SIMD_AVX2, FRINGE_SIMD_SSE41, FRINGE_SIMD_NEON};
 #define NPATHS (sizeof(all_paths) / sizeof(all_paths[0]))
 
 static uint64_t rng = 88172645463325252ull;
@@ -55,11 +55,12 @@ START_TEST(test_paths)
 	ck_assert_str_eq(best, fringe_simd_name(FRINGE_SIMD_AUTO));
 #if defined(__x86_64__)
 	__builtin_cpu_init();
-	ck_assert_str_eq(best, __builtin_cpu_supports("avx2") ? "avx2" : "c");
+	ck_assert_str_eq(best, __builtin_cpu_supports("avx2") ? "avx2" : __builtin_cpu_supports("sse4.1") ? "sse4.1" : "c");
 	ck_assert_ptr_null(fringe_simd_name(FRINGE_SIMD_NEON));
 #elif defined(__aarch64__)
 	ck_assert_str_eq(best, "neon");
 	ck_assert_ptr_null(fringe_simd_name(FRINGE_SIMD_AVX2));
+	ck_assert_ptr_null(fringe_simd_name(FRINGE_SIMD_SSE41));
 #endif
 	pc.width = 1024;
 	pc.height = 768;
@@ -425,12 +426,61 @@ START_TEST(test_px_widths)
 }
 END_TEST
 
+/* --- 2-D order check votes ------------------------------------------------------- */
+
+START_TEST(test_votes_widths)
+{
+	static uint32_t lines[2 * FRINGE_ORDER_CHECK_RADIUS + 1][MAXW + 8];
+	static uint8_t out[2][2][MAXW + 8];
+	const uint32_t *nb[2 * FRINGE_ORDER_CHECK_RADIUS];
+	uint32_t p, n, j0, i, l, nnb, trial;
+
+	for (p = 0; p < NPATHS; p++) {
+		const struct fringe__kernels *k = fringe__kernels_of(all_paths[p]);
+
+		if (!k)
+			continue;
+		for (trial = 0; trial < 2 * MAXW; trial++) {
+			n = 1 + trial % MAXW;
+			j0 = rnd() % 4;
+			nnb = trial % (2 * FRINGE_ORDER_CHECK_RADIUS + 1);
+			/* own phases below 2^31; neighbours near them, across the window's ends, far, or invalid */
+			for (i = 0; i < j0 + n; i++) {
+				uint32_t own = rnd() % 4 == 0 ? FRINGE_PHASE_INVALID : rnd() & 0x7FFFFFFFu;
+
+				lines[0][i] = own;
+				for (l = 1; l <= nnb; l++) {
+					uint32_t r = rnd() % 6;
+
+					lines[l][i] = r == 0   ? FRINGE_PHASE_INVALID
+						      : r == 1 ? own + 32766u + rnd() % 4u
+						      : r == 2 ? own - 32766u - rnd() % 4u
+						      : r == 3 ? rnd() & 0x7FFFFFFFu
+							       : own + rnd() % 65536u - 32768u;
+				}
+			}
+			for (l = 0; l < nnb; l++)
+				nb[l] = lines[1 + l];
+			memset(out, GUARD, sizeof(out));
+			fringe__order_votes_c(lines[0], nb, nnb, 1, j0, j0 + n, out[0][0], out[0][1]);
+			k->order_votes(lines[0], nb, nnb, 1, j0, j0 + n, out[1][0], out[1][1]);
+			for (i = 0; i < MAXW + 8; i++)
+				if (out[0][0][i] != out[1][0][i] || out[0][1][i] != out[1][1][i])
+					ck_abort_msg("%s votes: width %u j0 %u %u neighbours, entry %u: %u/%u, C %u/%u",
+						     k->name, n, j0, nnb, i, out[1][0][i], out[1][1][i], out[0][0][i],
+						     out[0][1][i]);
+		}
+	}
+}
+END_TEST
+
 /* --- whole decodes ---------------------------------------------------------------- */
 
 struct outs {
 	struct fringe_decode_out o;
 	struct fringe_decode_stats st;
 	size_t n;
+	int32_t dropped; /* by the 2-D order check */
 };
 
 static void outs_alloc(struct outs *a, size_t n)
@@ -444,6 +494,7 @@ static void outs_alloc(struct outs *a, size_t n)
 	a->o.norm_q15 = malloc(2 * n);
 	a->o.wrapped_turn16 = malloc(2 * n);
 	a->o.order = malloc(2 * n);
+	a->o.confidence = malloc(n);
 	a->o.stats = &a->st;
 	ck_assert_ptr_nonnull(a->o.order);
 }
@@ -457,9 +508,11 @@ static void outs_free(struct outs *a)
 	free(a->o.norm_q15);
 	free(a->o.wrapped_turn16);
 	free(a->o.order);
+	free(a->o.confidence);
 }
 
-/* Decodes img with cfg on path simd (in two bands) into a; returns the valid count. */
+/* Decodes img with cfg on path simd (in two bands, then the 2-D order
+ * check in two other bands) into a; returns the valid count. */
 static int32_t decode_path(const struct fringe_image *img, struct fringe_decode_config cfg, uint32_t simd,
 			   struct outs *a)
 {
@@ -474,11 +527,17 @@ static int32_t decode_path(const struct fringe_image *img, struct fringe_decode_
 	work = malloc(ws);
 	ck_assert_ptr_nonnull(work);
 	memset(a->o.phase_q16, 0x5A, 4 * a->n);
+	memset(&a->st, 0, sizeof(a->st)); /* the bands add to it */
 	v0 = fringe_decode_lines(&dec, img, 0, dec.lines / 3, work, ws, &a->o);
 	v1 = fringe_decode_lines(&dec, img, dec.lines / 3, dec.lines, work, ws, &a->o);
 	free(work);
 	ck_assert_int_ge(v0, 0);
 	ck_assert_int_ge(v1, 0);
+	a->dropped = fringe_decode_check_orders(&dec, 0, dec.lines / 2, &a->o);
+	ck_assert_int_ge(a->dropped, 0);
+	v0 = fringe_decode_check_orders(&dec, dec.lines / 2, dec.lines, &a->o);
+	ck_assert_int_ge(v0, 0);
+	a->dropped += v0;
 	return v0 + v1;
 }
 
@@ -494,6 +553,8 @@ static void same_outputs(const struct outs *a, const struct outs *b, const char 
 	ck_assert_msg(!memcmp(a->o.wrapped_turn16, b->o.wrapped_turn16, 2 * n), "%s: %s phi differs from C", what, path);
 	ck_assert_msg(!memcmp(a->o.order, b->o.order, 2 * n), "%s: %s order differs from C", what, path);
 	ck_assert_msg(!memcmp(&a->st, &b->st, sizeof(a->st)), "%s: %s stats differ from C", what, path);
+	ck_assert_msg(!memcmp(a->o.confidence, b->o.confidence, n), "%s: %s confidence differs from C", what, path);
+	ck_assert_msg(a->dropped == b->dropped, "%s: %s 2-D check dropped %d, C %d", what, path, b->dropped, a->dropped);
 }
 
 /* Decodes img with cfg on every path and compares each with C. */
@@ -622,6 +683,7 @@ int main(void)
 	tcase_add_test(tc, test_demod_widths);
 	tcase_add_test(tc, test_demod_all_n);
 	tcase_add_test(tc, test_px_widths);
+	tcase_add_test(tc, test_votes_widths);
 	tcase_add_test(tc, test_recorded_all_paths);
 	suite_add_tcase(s, tc);
 	sr = srunner_create(s);

@@ -28,8 +28,8 @@
  */
 #include "internal.h"
 
-/* Positions per chunk: the counts live on the stack, the neighbour loops run
- * over contiguous positions (vectorised) for the default orientation. */
+/* Positions per chunk: the counts live on the stack; the votes are a row
+ * kernel (SIMD for the default orientation, where positions are contiguous). */
 #define CHUNK 256u
 
 static uint8_t share_u8(uint32_t x, uint32_t full)
@@ -74,14 +74,35 @@ static void line_confidence(const struct fringe_decoder *dec, const uint32_t *ph
 	}
 }
 
+void fringe__order_votes_c(const uint32_t *own, const uint32_t *const *nb, uint32_t nnb, size_t step, uint32_t j0,
+			   uint32_t j1, uint8_t *agree, uint8_t *disagree)
+{
+	uint32_t i, j;
+
+	memset(agree + j0, 0, j1 - j0);
+	memset(disagree + j0, 0, j1 - j0);
+	for (i = 0; i < nnb; i++)
+		for (j = j0; j < j1; j++) {
+			uint32_t q = nb[i][j * step];
+			/* |q - p| < half a fringe; phases are below 2^31, so the
+			 * difference cannot wrap into the window; an invalid q
+			 * (0xFFFFFFFF) falls outside it */
+			uint32_t near = q - own[j * step] + 32767u < 65535u;
+
+			agree[j] = (uint8_t)(agree[j] + near);
+			disagree[j] = (uint8_t)(disagree[j] + ((q != FRINGE_PHASE_INVALID) & !near));
+		}
+}
+
 FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, uint32_t line0, uint32_t line1,
 					      const struct fringe_decode_out *out)
 {
 	const uint32_t R = FRINGE_ORDER_CHECK_RADIUS;
+	const struct fringe__kernels *k;
 	const uint32_t *phase;
-	uint8_t *flags;
+	uint8_t *flags, share[2u * FRINGE_ORDER_CHECK_RADIUS + 1u];
 	size_t lstep, jstep;
-	uint32_t line, len;
+	uint32_t line, len, i;
 	int32_t dropped = 0;
 
 	if (!dec || !out || !out->phase_q16 || !out->flags || dec->line_len == 0 || line0 > line1 ||
@@ -89,9 +110,12 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 		return FRINGE_ERR_INVAL;
 	if (dec->cfg.mode == FRINGE_MODE_GREY) /* wrapped phase only: no order to check */
 		return 0;
+	k = fringe__kernels_of(dec->cfg.simd);
 	phase = out->phase_q16;
 	flags = out->flags;
 	len = dec->line_len;
+	for (i = 0; i <= 2u * R; i++)
+		share[i] = share_u8(i, 2u * R);
 	/* element steps between lines and along a line, in camera coordinates */
 	lstep = dec->cfg.orientation == FRINGE_VERTICAL ? dec->cfg.width : 1u;
 	jstep = dec->cfg.orientation == FRINGE_VERTICAL ? 1u : dec->cfg.width;
@@ -101,37 +125,15 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 		uint32_t c0;
 
 		for (c0 = 0; c0 < len; c0 += CHUNK) {
-			uint32_t n = FRINGE__MIN(CHUNK, len - c0), j, l2;
+			uint32_t n = FRINGE__MIN(CHUNK, len - c0), j, l2, nnb = 0;
 			uint8_t agree[CHUNK], disagree[CHUNK];
-			const uint32_t *own = phase + (size_t)line * lstep + (size_t)c0 * jstep;
+			const uint32_t *nb[2u * FRINGE_ORDER_CHECK_RADIUS];
 
-			memset(agree, 0, n);
-			memset(disagree, 0, n);
-			for (l2 = lo; l2 <= hi; l2++) {
-				const uint32_t *nb = phase + (size_t)l2 * lstep + (size_t)c0 * jstep;
-
-				if (l2 == line)
-					continue;
-				if (jstep == 1) { /* the default orientation: contiguous, vectorised */
-					for (j = 0; j < n; j++) {
-						uint32_t q = nb[j], near = q - own[j] + 32767u < 65535u;
-
-						agree[j] = (uint8_t)(agree[j] + near);
-						disagree[j] = (uint8_t)(disagree[j] + ((q != FRINGE_PHASE_INVALID) & !near));
-					}
-					continue;
-				}
-				for (j = 0; j < n; j++) {
-					uint32_t q = nb[j * jstep];
-					/* |q - p| < half a fringe; phases are below 2^31, so the
-					 * difference cannot wrap into the window; an invalid q
-					 * (0xFFFFFFFF) falls outside it */
-					uint32_t near = q - own[j * jstep] + 32767u < 65535u;
-
-					agree[j] = (uint8_t)(agree[j] + near);
-					disagree[j] = (uint8_t)(disagree[j] + ((q != FRINGE_PHASE_INVALID) & !near));
-				}
-			}
+			for (l2 = lo; l2 <= hi; l2++)
+				if (l2 != line)
+					nb[nnb++] = phase + (size_t)l2 * lstep + (size_t)c0 * jstep;
+			k->order_votes(phase + (size_t)line * lstep + (size_t)c0 * jstep, nb, nnb, jstep, 0, n, agree,
+				       disagree);
 			for (j = 0; j < n; j++) {
 				uint8_t *f = flags + (size_t)line * lstep + (size_t)(c0 + j) * jstep;
 
@@ -141,7 +143,7 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 				}
 				if (out->confidence)
 					out->confidence[(size_t)line * lstep + (size_t)(c0 + j) * jstep] =
-						(*f & FRINGE_PX_VALID) ? share_u8(agree[j], 2u * R) : 0u;
+						(*f & FRINGE_PX_VALID) ? share[agree[j]] : 0u;
 			}
 		}
 		if (out->confidence)

@@ -289,6 +289,13 @@ struct fringe__demod_seg {
 void fringe__demod_seg_c(const struct fringe__demod_seg *s, const uint16_t *vf_q8, uint32_t j0, uint32_t j1,
 			 uint16_t *norm_q15, uint16_t *wrapped_turn16, uint8_t *mod);
 
+/* The 2-D order check's votes (consistency.c): for positions j0 <= j < j1
+ * (element j * step of each line), agree[j] counts the nnb neighbour lines
+ * whose phase lies within half a fringe of own's (|q - p| < 32768, q16),
+ * disagree[j] the other valid ones. */
+void fringe__order_votes_c(const uint32_t *own, const uint32_t *const *nb, uint32_t nnb, size_t step, uint32_t j0,
+			   uint32_t j1, uint8_t *agree, uint8_t *disagree);
+
 /* One set of row kernels (simd.c): the path chosen at decoder init. */
 struct fringe__kernels {
 	uint32_t simd; /* enum fringe_simd */
@@ -300,18 +307,23 @@ struct fringe__kernels {
 	void (*demod_seg)(const struct fringe__demod_seg *s, const uint16_t *vf_q8, uint32_t j0, uint32_t j1,
 			  uint16_t *norm_q15, uint16_t *wrapped_turn16, uint8_t *mod);
 	int32_t (*px_row)(const struct fringe__px_row *r, uint32_t j0, uint32_t j1);
+	void (*order_votes)(const uint32_t *own, const uint32_t *const *nb, uint32_t nnb, size_t step, uint32_t j0,
+			    uint32_t j1, uint8_t *agree, uint8_t *disagree);
 };
 
-/* Paths compiled in: AVX2 with GCC or clang on x86-64 (function target
+/* Paths compiled in: AVX2 and SSE4.1 with GCC or clang on x86-64 (function target
  * attributes, so the library still runs on any x86-64), NEON on aarch64 and
  * on 32-bit ARM Linux when the build defines FRINGE_ARM_NEON and compiles
  * simd_neon.c with -mfpu=neon (libfringe/module.mk does; used where the CPU
  * reports NEON). FRINGE_NO_SIMD builds the C path alone. */
 #if !defined(FRINGE_NO_SIMD) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define FRINGE__HAVE_AVX2 1
+#define FRINGE__HAVE_SSE41 1
 extern const struct fringe__kernels fringe__kernels_avx2;
+extern const struct fringe__kernels fringe__kernels_sse41;
 #else
 #define FRINGE__HAVE_AVX2 0
+#define FRINGE__HAVE_SSE41 0
 #endif
 #if !defined(FRINGE_NO_SIMD) && (defined(__aarch64__) || (defined(__arm__) && defined(FRINGE_ARM_NEON)))
 #define FRINGE__HAVE_NEON 1

@@ -20,6 +20,7 @@ static const struct fringe__kernels kernels_c = {
 	fringe__filter_q8,
 	fringe__demod_seg_c,
 	fringe__px_row_c,
+	fringe__order_votes_c,
 };
 
 /* Whether this CPU runs path simd (compiled in). */
@@ -32,6 +33,9 @@ static bool cpu_has(uint32_t simd)
 	case FRINGE_SIMD_AVX2:
 		__builtin_cpu_init();
 		return __builtin_cpu_supports("avx2") != 0;
+	case FRINGE_SIMD_SSE41:
+		__builtin_cpu_init();
+		return __builtin_cpu_supports("sse4.1") != 0;
 #endif
 #if FRINGE__HAVE_NEON
 	case FRINGE_SIMD_NEON:
@@ -56,6 +60,8 @@ const struct fringe__kernels *fringe__kernels_of(uint32_t simd)
 #if FRINGE__HAVE_AVX2
 	case FRINGE_SIMD_AVX2:
 		return &fringe__kernels_avx2;
+	case FRINGE_SIMD_SSE41:
+		return &fringe__kernels_sse41;
 #endif
 #if FRINGE__HAVE_NEON
 	case FRINGE_SIMD_NEON:
@@ -70,6 +76,8 @@ uint32_t fringe__simd_best(void)
 {
 	if (cpu_has(FRINGE_SIMD_AVX2))
 		return FRINGE_SIMD_AVX2;
+	if (cpu_has(FRINGE_SIMD_SSE41))
+		return FRINGE_SIMD_SSE41;
 	if (cpu_has(FRINGE_SIMD_NEON))
 		return FRINGE_SIMD_NEON;
 	return FRINGE_SIMD_C;

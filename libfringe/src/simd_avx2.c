@@ -273,6 +273,50 @@ AVX2 static void filter_row_avx2(const uint8_t *v_pad, uint32_t len, const uint1
 		fringe__filter_q8(v_pad + j, len - j, kernel_q15, taps, acc, out_q8 + j);
 }
 
+/* 2-D order check votes, 16 positions a step: each neighbour's near and
+ * valid masks (-1 / 0 per 32-bit lane) are subtracted from u32 counts,
+ * which pack to bytes at the end. Left to C: strided lines. */
+AVX2 static void order_votes_avx2(const uint32_t *own, const uint32_t *const *nb, uint32_t nnb, size_t step,
+				  uint32_t j0, uint32_t j1, uint8_t *agree, uint8_t *disagree)
+{
+	const __m256i half = _mm256_set1_epi32(32767), win = _mm256_set1_epi32(65534), ones = _mm256_set1_epi32(-1);
+	uint32_t j = j0, i;
+
+	if (step != 1) {
+		fringe__order_votes_c(own, nb, nnb, step, j0, j1, agree, disagree);
+		return;
+	}
+	for (; j + 16 <= j1; j += 16) {
+		__m256i p0 = _mm256_loadu_si256((const __m256i *)(const void *)(own + j));
+		__m256i p1 = _mm256_loadu_si256((const __m256i *)(const void *)(own + j + 8));
+		__m256i a0 = _mm256_setzero_si256(), a1 = a0, d0 = a0, d1 = a0, a, d;
+
+		for (i = 0; i < nnb; i++) {
+			__m256i q0 = _mm256_loadu_si256((const __m256i *)(const void *)(nb[i] + j));
+			__m256i q1 = _mm256_loadu_si256((const __m256i *)(const void *)(nb[i] + j + 8));
+			/* near: q - p + 32767 < 65535 (unsigned), as min(t, 65534) == t */
+			__m256i t0 = _mm256_add_epi32(_mm256_sub_epi32(q0, p0), half);
+			__m256i t1 = _mm256_add_epi32(_mm256_sub_epi32(q1, p1), half);
+			__m256i n0 = _mm256_cmpeq_epi32(_mm256_min_epu32(t0, win), t0);
+			__m256i n1 = _mm256_cmpeq_epi32(_mm256_min_epu32(t1, win), t1);
+
+			a0 = _mm256_sub_epi32(a0, n0);
+			a1 = _mm256_sub_epi32(a1, n1);
+			/* neither near nor invalid */
+			d0 = _mm256_sub_epi32(d0, _mm256_andnot_si256(_mm256_or_si256(n0, _mm256_cmpeq_epi32(q0, ones)), ones));
+			d1 = _mm256_sub_epi32(d1, _mm256_andnot_si256(_mm256_or_si256(n1, _mm256_cmpeq_epi32(q1, ones)), ones));
+		}
+		/* u32 -> u16 (packs works per 128-bit lane; permute restores the order) -> u8 */
+		a = _mm256_permute4x64_epi64(_mm256_packs_epi32(a0, a1), 0xD8);
+		d = _mm256_permute4x64_epi64(_mm256_packs_epi32(d0, d1), 0xD8);
+		_mm_storeu_si128((__m128i *)(void *)(agree + j),
+				 _mm_packus_epi16(_mm256_castsi256_si128(a), _mm256_extracti128_si256(a, 1)));
+		_mm_storeu_si128((__m128i *)(void *)(disagree + j),
+				 _mm_packus_epi16(_mm256_castsi256_si128(d), _mm256_extracti128_si256(d, 1)));
+	}
+	fringe__order_votes_c(own, nb, nnb, step, j, j1, agree, disagree);
+}
+
 const struct fringe__kernels fringe__kernels_avx2 = {
 	FRINGE_SIMD_AVX2,
 	"avx2",
@@ -280,6 +324,7 @@ const struct fringe__kernels fringe__kernels_avx2 = {
 	filter_row_avx2,
 	demod_seg_avx2,
 	px_row_avx2,
+	order_votes_avx2,
 };
 #else
 typedef int fringe__no_avx2; /* ISO C: a translation unit is not empty */

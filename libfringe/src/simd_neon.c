@@ -205,6 +205,41 @@ static int32_t px_row_neon(const struct fringe__px_row *r, uint32_t j0, uint32_t
 	return (int32_t)valid + fringe__px_row_c(r, j, j1);
 }
 
+/* 2-D order check votes, 8 positions a step: each neighbour's near and
+ * valid masks (all ones / 0 per u32 lane) are subtracted from u32 counts,
+ * which narrow to bytes at the end. Left to C: strided lines. */
+static void order_votes_neon(const uint32_t *own, const uint32_t *const *nb, uint32_t nnb, size_t step, uint32_t j0,
+			     uint32_t j1, uint8_t *agree, uint8_t *disagree)
+{
+	const uint32x4_t half = vdupq_n_u32(32767), win = vdupq_n_u32(65535), inv = vdupq_n_u32(FRINGE_PHASE_INVALID);
+	uint32_t j = j0, i;
+
+	if (step != 1) {
+		fringe__order_votes_c(own, nb, nnb, step, j0, j1, agree, disagree);
+		return;
+	}
+	for (; j + 8 <= j1; j += 8) {
+		uint32x4_t p0 = vld1q_u32(own + j), p1 = vld1q_u32(own + j + 4);
+		uint32x4_t a0 = vdupq_n_u32(0), a1 = a0, d0 = a0, d1 = a0;
+
+		for (i = 0; i < nnb; i++) {
+			uint32x4_t q0 = vld1q_u32(nb[i] + j), q1 = vld1q_u32(nb[i] + j + 4);
+			/* near: q - p + 32767 < 65535 */
+			uint32x4_t n0 = vcltq_u32(vaddq_u32(vsubq_u32(q0, p0), half), win);
+			uint32x4_t n1 = vcltq_u32(vaddq_u32(vsubq_u32(q1, p1), half), win);
+
+			a0 = vsubq_u32(a0, n0);
+			a1 = vsubq_u32(a1, n1);
+			/* neither near nor invalid */
+			d0 = vsubq_u32(d0, vmvnq_u32(vorrq_u32(n0, vceqq_u32(q0, inv))));
+			d1 = vsubq_u32(d1, vmvnq_u32(vorrq_u32(n1, vceqq_u32(q1, inv))));
+		}
+		vst1_u8(agree + j, vmovn_u16(vcombine_u16(vmovn_u32(a0), vmovn_u32(a1))));
+		vst1_u8(disagree + j, vmovn_u16(vcombine_u16(vmovn_u32(d0), vmovn_u32(d1))));
+	}
+	fringe__order_votes_c(own, nb, nnb, step, j, j1, agree, disagree);
+}
+
 const struct fringe__kernels fringe__kernels_neon = {
 	FRINGE_SIMD_NEON,
 	"neon",
@@ -212,6 +247,7 @@ const struct fringe__kernels fringe__kernels_neon = {
 	filter_row_neon,
 	fringe__demod_seg_c, /* per-lane table reads made a NEON version no faster (measured) */
 	px_row_neon,
+	order_votes_neon,
 };
 #else
 typedef int fringe__no_neon; /* ISO C: a translation unit is not empty */

@@ -10,7 +10,7 @@
 
 namespace fringe {
 
-// FRINGE_SIMD=c|avx2|neon forces that per-pixel path (unset or "auto": the best the CPU has);
+// FRINGE_SIMD=c|avx2|sse4.1|neon forces that per-pixel path (unset or "auto": the best the CPU has);
 // the library reads no environment, so the host fills cfg.simd.
 static Status simd_from_env(uint32_t &simd)
 {
@@ -18,7 +18,8 @@ static Status simd_from_env(uint32_t &simd)
 	static const struct {
 		const char *name;
 		uint32_t simd;
-	} paths[] = {{"auto", FRINGE_SIMD_AUTO}, {"c", FRINGE_SIMD_C}, {"avx2", FRINGE_SIMD_AVX2}, {"neon", FRINGE_SIMD_NEON}};
+	} paths[] = {{"auto", FRINGE_SIMD_AUTO}, {"c", FRINGE_SIMD_C}, {"avx2", FRINGE_SIMD_AVX2},
+		     {"sse4.1", FRINGE_SIMD_SSE41}, {"neon", FRINGE_SIMD_NEON}};
 
 	if (!e || !*e)
 		return Status::ok();
@@ -29,7 +30,7 @@ static Status simd_from_env(uint32_t &simd)
 			simd = p.simd;
 			return Status::ok();
 		}
-	return {Error::Usage, std::string("FRINGE_SIMD=") + e + ": expected auto, c, avx2 or neon"};
+	return {Error::Usage, std::string("FRINGE_SIMD=") + e + ": expected auto, c, avx2, sse4.1 or neon"};
 }
 
 Status Decoder::init(const fringe_decode_config &cfg_in, unsigned threads)

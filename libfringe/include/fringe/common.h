@@ -62,21 +62,22 @@ FRINGE_API uint32_t fringe_version(void);
 
 /* Per-pixel code paths (the decoder's row kernels). Every path gives
  * bit-identical output; FRINGE_SIMD_AUTO takes the best one this build and
- * CPU have (AVX2 on x86-64 CPUs that have it, NEON on aarch64 and on armhf
- * CPUs that have it, else C). */
+ * CPU have (AVX2 on x86-64 CPUs that have it, else SSE4.1 where present;
+ * NEON on aarch64 and on armhf CPUs that have it; else C). */
 enum fringe_simd {
 	FRINGE_SIMD_AUTO = 0,
 	FRINGE_SIMD_C = 1,    /* the portable C reference */
 	FRINGE_SIMD_AVX2 = 2, /* x86-64 with AVX2 */
-	FRINGE_SIMD_NEON = 3  /* aarch64, or armhf with NEON */
+	FRINGE_SIMD_NEON = 3, /* aarch64, or armhf with NEON */
+	FRINGE_SIMD_SSE41 = 4 /* x86-64 with SSE4.1, without AVX2 (some of the stages; C for the others) */
 };
 
-/* Returns the name ("c", "avx2", "neon") of path simd, or NULL when this
+/* Returns the name ("c", "avx2", "sse4.1", "neon") of path simd, or NULL when this
  * build or CPU lacks it; for FRINGE_SIMD_AUTO the path it takes here. */
 FRINGE_API const char *fringe_simd_name(uint32_t simd);
 
 /* Returns the name of the path a decoder with FRINGE_SIMD_AUTO takes on
- * this CPU: "c", "avx2" or "neon" (fringe_simd_name(FRINGE_SIMD_AUTO)). */
+ * this CPU: "c", "avx2", "sse4.1" or "neon" (fringe_simd_name(FRINGE_SIMD_AUTO)). */
 FRINGE_API const char *fringe_simd_arch(void);
 
 /* Pixel formats of image views. */
