@@ -134,16 +134,22 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 					nb[nnb++] = phase + (size_t)l2 * lstep + (size_t)c0 * jstep;
 			k->order_votes(phase + (size_t)line * lstep + (size_t)c0 * jstep, nb, nnb, jstep, 0, n, agree,
 				       disagree);
-			for (j = 0; j < n; j++) {
-				uint8_t *f = flags + (size_t)line * lstep + (size_t)(c0 + j) * jstep;
+			{
+				uint8_t *fl = flags + (size_t)line * lstep + (size_t)c0 * jstep;
+				uint8_t *cf = out->confidence ? out->confidence + (size_t)line * lstep + (size_t)c0 * jstep
+							      : NULL;
 
-				if ((*f & FRINGE_PX_VALID) && disagree[j] > agree[j]) {
-					*f = (uint8_t)((*f & ~FRINGE_PX_VALID) | FRINGE_PX_ORDER_2D);
-					dropped++;
+				for (j = 0; j < n; j++) {
+					uint8_t f = fl[j * jstep];
+
+					if ((f & FRINGE_PX_VALID) && disagree[j] > agree[j]) {
+						f = (uint8_t)((f & ~FRINGE_PX_VALID) | FRINGE_PX_ORDER_2D);
+						fl[j * jstep] = f;
+						dropped++;
+					}
+					if (cf)
+						cf[j * jstep] = (f & FRINGE_PX_VALID) ? share[agree[j]] : 0u;
 				}
-				if (out->confidence)
-					out->confidence[(size_t)line * lstep + (size_t)(c0 + j) * jstep] =
-						(*f & FRINGE_PX_VALID) ? share[agree[j]] : 0u;
 			}
 		}
 		if (out->confidence)
