@@ -396,28 +396,32 @@ Status apply_rows(const Calibration &cal, ScanResult &res, uint32_t y0, uint32_t
 		cv::Vec3f *pp = res.points.ptr<cv::Vec3f>(v);
 		uint32_t *ph = res.decode.phase.ptr<uint32_t>(v);
 		const uint8_t *fl = flags ? flags + size_t(v) * w : nullptr;
+		uint8_t *conf = res.decode.confidence.empty() ? nullptr : res.decode.confidence.ptr<uint8_t>(v);
+		const float *ray = cam ? &cal.ray_xy[size_t(v) * w * 2] : nullptr;
+		long out_of_volume = 0; // counted here, not in n: the bands' counts share a cache line
 		for (int u = 0; u < w; u++) {
 			int32_t um;
 			std::memcpy(&um, &hp[u], sizeof um);
-			if (fl && (fl[u] & FRINGE_PX_RANGE))
-				n.out_of_volume++;
-			if (um == FRINGE_HEIGHT_INVALID || (fl && !(fl[u] & FRINGE_PX_VALID))) {
+			const uint8_t f = fl ? fl[u] : uint8_t(FRINGE_PX_VALID);
+			out_of_volume += (f & FRINGE_PX_RANGE) != 0;
+			if (um == FRINGE_HEIGHT_INVALID || !(f & FRINGE_PX_VALID)) {
 				hp[u] = nanf;
 				pp[u] = cv::Vec3f(nanf, nanf, nanf);
 				ph[u] = FRINGE_PHASE_INVALID; // the phase plane agrees with the flags (outside the volume too)
-				if (!res.decode.confidence.empty())
-					res.decode.confidence.at<uint8_t>(v, u) = 0;
+				if (conf)
+					conf[u] = 0;
 				continue;
 			}
 			double hmm = um / 1000.0;
 			hp[u] = static_cast<float>(hmm);
-			const float *r = cam ? &cal.ray_xy[(size_t(v) * w + u) * 2] : nullptr;
+			const float *r = ray ? ray + size_t(u) * 2 : nullptr;
 			if (r && std::isfinite(r[0]))
 				pp[u] = cv::Vec3f(static_cast<float>(cx + (hmm - cz) * r[0]),
 						  static_cast<float>(cy + (hmm - cz) * r[1]), static_cast<float>(hmm));
 			else
 				pp[u] = cv::Vec3f(nanf, nanf, nanf);
 		}
+		n.out_of_volume += out_of_volume;
 	}
 	return Status::ok();
 }
