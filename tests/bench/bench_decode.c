@@ -2,8 +2,8 @@
  * Decode benchmark (make bench): synthetic frames (tests/common camera
  * model, 16 distinct rows tiled to the full height) at 1024x768, 1280x960,
  * 1920x1080 and 4056x3040, decoded by fringe_decode_lines() on 1 thread and
- * on one thread per core (line bands), on the C path and on the best SIMD
- * path this CPU has. Reports ns per pixel, frames per second, and the
+ * on one thread per core (line bands), on the C path, on SSE4.1 where the
+ * CPU has a better one, and on the best SIMD path this CPU has. Reports ns per pixel, frames per second, and the
  * ratios to three references timed in the same run on the same frame: a
  * memcpy of the frame, one plain RGB -> HSV pass of the library
  * (fringe_rgb_to_hsv_row) and one OpenCV cvtColor BGR -> HSV pass on one
@@ -101,7 +101,7 @@ int main(int argc, char **argv)
 	static struct fringe_pattern pat;
 	struct fringe_pattern_config pc = {0};
 	char results[16384] = "";
-	uint32_t paths[2];
+	uint32_t paths[3];
 	int npaths;
 	size_t rl = 0;
 
@@ -147,12 +147,14 @@ int main(int argc, char **argv)
 	/* the paths: C and the best this CPU has */
 	npaths = 1;
 	paths[0] = FRINGE_SIMD_C;
+	if (fringe_simd_name(FRINGE_SIMD_SSE41) && fringe__simd_best() != FRINGE_SIMD_SSE41)
+		paths[npaths++] = FRINGE_SIMD_SSE41; /* the x86-64 path below AVX2 */
 	if (fringe_simd_name(FRINGE_SIMD_AUTO) && strcmp(fringe_simd_name(FRINGE_SIMD_AUTO), "c") != 0)
 		paths[npaths++] = FRINGE_SIMD_AUTO;
 	if (!json) {
 		printf("libfringe %u.%u.%u decode benchmark (best path %s), %d cores, median of %d\n", FRINGE_VERSION_MAJOR,
 		       FRINGE_VERSION_MINOR, FRINGE_VERSION_PATCH, fringe_simd_arch(), cores, repeat);
-		printf("%-10s %-5s %3s %8s %8s %8s %8s %8s %9s %9s %8s %6s\n", "size", "simd", "thr", "ns/px", "fps",
+		printf("%-10s %-6s %3s %8s %8s %8s %8s %8s %9s %9s %8s %6s\n", "size", "simd", "thr", "ns/px", "fps",
 		       "xmemcpy", "xhsv", "xcvhsv", "ws B/px", "speedup", "e2e", "xdec");
 	}
 	for (s = 0; s < nsizes; s++) {
@@ -161,14 +163,14 @@ int main(int argc, char **argv)
 		struct frame tile;
 		struct fringe_image img;
 		struct fringe_decode_config cfg;
-		struct fringe_decoder dec[2];
+		struct fringe_decoder dec[3];
 		struct fringe_decode_out out = {0};
 		size_t ws = 0, n = (size_t)W * H, i;
 		uint8_t *data, *copy, *sv, *vv;
 		uint16_t *hv;
 		double *t_mem = malloc(sizeof(double) * (size_t)repeat), *t_hsv = malloc(sizeof(double) * (size_t)repeat);
-		double *t_cv = malloc(sizeof(double) * (size_t)repeat), *t_dec[2][2], *t_e2e[2][2], m_mem, m_hsv, m_cv;
-		struct bench_e2e *e2e[2][2];
+		double *t_cv = malloc(sizeof(double) * (size_t)repeat), *t_dec[3][2], *t_e2e[3][2], m_mem, m_hsv, m_cv;
+		struct bench_e2e *e2e[3][2];
 		struct job jobs[64];
 		int th[2] = {1, cores}, nth = cores > 1 ? 2 : 1, p, k, r;
 
@@ -252,7 +254,7 @@ int main(int argc, char **argv)
 				double tm = median(t_dec[p][k], repeat), te = median(t_e2e[p][k], repeat);
 
 				if (!json)
-					printf("%4ux%-5u %-5s %3d %8.2f %8.1f %8.1f %8.2f %8.2f %9.1f %9.2f %8.2f %6.2f\n", W, H, name,
+					printf("%4ux%-5u %-6s %3d %8.2f %8.1f %8.1f %8.2f %8.2f %9.1f %9.2f %8.2f %6.2f\n", W, H, name,
 					       th[k], tm * 1e9 / n, 1 / tm, tm / m_mem, tm / m_hsv, tm / m_cv, (double)ws / W, t1 / tm,
 					       te * 1e9 / n, te / tm);
 				rl += (size_t)snprintf(
