@@ -74,6 +74,17 @@ static void line_confidence(const struct fringe_decoder *dec, const uint32_t *ph
 	}
 }
 
+/* One neighbour's vote on a position of phase p: |q - p| < half a fringe;
+ * phases are below 2^31, so the difference cannot wrap into the window; an
+ * invalid q (0xFFFFFFFF) falls outside it and does not disagree. */
+static void vote(uint32_t q, uint32_t p, uint8_t *agree, uint8_t *disagree)
+{
+	uint32_t near = q - p + 32767u < 65535u;
+
+	*agree = (uint8_t)(*agree + near);
+	*disagree = (uint8_t)(*disagree + ((q != FRINGE_PHASE_INVALID) & !near));
+}
+
 void fringe__order_votes_c(const uint32_t *own, const uint32_t *const *nb, uint32_t nnb, size_t step, uint32_t j0,
 			   uint32_t j1, uint8_t *agree, uint8_t *disagree)
 {
@@ -81,17 +92,16 @@ void fringe__order_votes_c(const uint32_t *own, const uint32_t *const *nb, uint3
 
 	memset(agree + j0, 0, j1 - j0);
 	memset(disagree + j0, 0, j1 - j0);
-	for (i = 0; i < nnb; i++)
-		for (j = j0; j < j1; j++) {
-			uint32_t q = nb[i][j * step];
-			/* |q - p| < half a fringe; phases are below 2^31, so the
-			 * difference cannot wrap into the window; an invalid q
-			 * (0xFFFFFFFF) falls outside it */
-			uint32_t near = q - own[j * step] + 32767u < 65535u;
+	for (i = 0; i < nnb; i++) {
+		const uint32_t *q = nb[i];
 
-			agree[j] = (uint8_t)(agree[j] + near);
-			disagree[j] = (uint8_t)(disagree[j] + ((q != FRINGE_PHASE_INVALID) & !near));
-		}
+		if (step == 1) /* contiguous: the compiler vectorises this loop */
+			for (j = j0; j < j1; j++)
+				vote(q[j], own[j], agree + j, disagree + j);
+		else
+			for (j = j0; j < j1; j++)
+				vote(q[j * step], own[j * step], agree + j, disagree + j);
+	}
 }
 
 FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, uint32_t line0, uint32_t line1,
