@@ -8,7 +8,7 @@
  * run across the lines, so on a continuous surface the absolute phase at the
  * same position of the neighbouring lines changes by a small fraction of a
  * fringe from one line to the next. The check walks, from the pixel, the R
- * lines on each side: a valid neighbour within STEP_MAX_Q16 (1/4 fringe) of
+ * lines on each side: a valid neighbour within FRINGE__ORDER_STEP_Q16 (1/4 fringe) of
  * the last one that agreed on that side (the pixel itself to start with)
  * agrees and carries the walk on, any other valid one disagrees; invalid
  * ones are stepped over. The pixel is dropped when disagree > agree, or when
@@ -38,33 +38,9 @@
  */
 #include "internal.h"
 
-/* Positions per chunk: the counts live on the stack, the neighbour loops run
- * over contiguous positions (vectorised) for the default orientation. */
+/* Positions per chunk: the counts live on the stack; the votes are a row
+ * kernel (SIMD for the default orientation, where positions are contiguous). */
 #define CHUNK 256u
-
-/* The largest step of absolute phase between one line and the next (or the
- * next valid one) on a continuous surface: 1/4 fringe, 16.16. */
-#define STEP_MAX_Q16 16384u
-
-/* The fewest confirming neighbours a valid pixel needs (of the 2R): a
- * third. A patch decoded whole fringes off that the lines around it cannot
- * contradict (they are invalid: a shadow, the mixed pixels of a silhouette)
- * cannot confirm it either. */
-#define AGREE_MIN 4u
-
-/* One neighbour q on a side's walk away from the pixel: it confirms the
- * order when it lies within STEP_MAX_Q16 of the last confirming pixel of
- * that side (ref, which it then becomes), else it contradicts it if valid.
- * Phases are below 2^31, so the difference cannot wrap into the window; an
- * invalid q (0xFFFFFFFF) falls outside it. */
-static inline void step_one(uint32_t q, uint32_t *ref, uint8_t *agree, uint8_t *disagree)
-{
-	uint32_t near = q - *ref + (STEP_MAX_Q16 - 1u) < 2u * STEP_MAX_Q16 - 1u;
-
-	*agree = (uint8_t)(*agree + near);
-	*disagree = (uint8_t)(*disagree + ((q != FRINGE_PHASE_INVALID) & !near));
-	*ref = near ? q : *ref;
-}
 
 static uint8_t share_u8(uint32_t x, uint32_t full)
 {
@@ -108,14 +84,61 @@ static void line_confidence(const struct fringe_decoder *dec, const uint32_t *ph
 	}
 }
 
+/* The fewest confirming neighbours a valid pixel needs (of the 2R): a
+ * third. A patch decoded whole fringes off that the lines around it cannot
+ * contradict (they are invalid: a shadow, the mixed pixels of a silhouette)
+ * cannot confirm it either. */
+#define AGREE_MIN 4u
+
+/* One neighbour q on a side's walk away from the pixel: it confirms the
+ * order when it lies within FRINGE__ORDER_STEP_Q16 of the last confirming
+ * pixel of that side (ref, which it then becomes), else it contradicts it if
+ * valid. Phases are below 2^31, so the difference cannot wrap into the
+ * window; an invalid q (0xFFFFFFFF) falls outside it. */
+static inline void step_one(uint32_t q, uint32_t *ref, uint8_t *agree, uint8_t *disagree)
+{
+	uint32_t near = q - *ref + (FRINGE__ORDER_STEP_Q16 - 1u) < 2u * FRINGE__ORDER_STEP_Q16 - 1u;
+
+	*agree = (uint8_t)(*agree + near);
+	*disagree = (uint8_t)(*disagree + ((q != FRINGE_PHASE_INVALID) & !near));
+	*ref = near ? q : *ref;
+}
+
+void fringe__order_votes_c(const uint32_t *own, const uint32_t *const *nb, uint32_t nnb, uint32_t nfirst,
+			   size_t step, uint32_t j0, uint32_t j1, uint8_t *agree, uint8_t *disagree)
+{
+	uint32_t ref[CHUNK], b, i, j;
+
+	memset(agree + j0, 0, j1 - j0);
+	memset(disagree + j0, 0, j1 - j0);
+	for (b = j0; b < j1; b += CHUNK) {
+		uint32_t m = FRINGE__MIN(CHUNK, j1 - b);
+
+		for (i = 0; i < nnb; i++) {
+			const uint32_t *q = nb[i] + (size_t)b * step;
+
+			if (i == 0 || i == nfirst) /* each side's walk starts at the pixel */
+				for (j = 0; j < m; j++)
+					ref[j] = own[(size_t)(b + j) * step];
+			if (step == 1) /* contiguous: the compiler vectorises this loop */
+				for (j = 0; j < m; j++)
+					step_one(q[j], &ref[j], agree + b + j, disagree + b + j);
+			else
+				for (j = 0; j < m; j++)
+					step_one(q[j * step], &ref[j], agree + b + j, disagree + b + j);
+		}
+	}
+}
+
 FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, uint32_t line0, uint32_t line1,
 					      const struct fringe_decode_out *out)
 {
 	const uint32_t R = FRINGE_ORDER_CHECK_RADIUS;
+	const struct fringe__kernels *k;
 	const uint32_t *phase;
-	uint8_t *flags;
+	uint8_t *flags, share[2u * FRINGE_ORDER_CHECK_RADIUS + 1u];
 	size_t lstep, jstep;
-	uint32_t line, len;
+	uint32_t line, len, i;
 	int32_t dropped = 0;
 
 	if (!dec || !out || !out->phase_q16 || !out->flags || dec->line_len == 0 || line0 > line1 ||
@@ -123,9 +146,12 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 		return FRINGE_ERR_INVAL;
 	if (dec->cfg.mode == FRINGE_MODE_GREY) /* wrapped phase only: no order to check */
 		return 0;
+	k = fringe__kernels_of(dec->cfg.simd);
 	phase = out->phase_q16;
 	flags = out->flags;
 	len = dec->line_len;
+	for (i = 0; i <= 2u * R; i++)
+		share[i] = share_u8(i, 2u * R);
 	/* element steps between lines and along a line, in camera coordinates */
 	lstep = dec->cfg.orientation == FRINGE_VERTICAL ? dec->cfg.width : 1u;
 	jstep = dec->cfg.orientation == FRINGE_VERTICAL ? 1u : dec->cfg.width;
@@ -135,40 +161,34 @@ FRINGE_API int32_t fringe_decode_check_orders(const struct fringe_decoder *dec, 
 		uint32_t c0;
 
 		for (c0 = 0; c0 < len; c0 += CHUNK) {
-			uint32_t n = FRINGE__MIN(CHUNK, len - c0), j;
+			uint32_t n = FRINGE__MIN(CHUNK, len - c0), j, l2, nnb = 0, nfirst;
 			uint8_t agree[CHUNK], disagree[CHUNK];
-			uint32_t ref[CHUNK], side;
-			const uint32_t *own = phase + (size_t)line * lstep + (size_t)c0 * jstep;
+			const uint32_t *nb[2u * FRINGE_ORDER_CHECK_RADIUS];
 
-			memset(agree, 0, n);
-			memset(disagree, 0, n);
-			for (side = 0; side < 2; side++) {
-				uint32_t d, hi_d = side ? hi - line : line - lo;
+			/* each side walked outward from the line: above, then below */
+			for (l2 = line; l2-- > lo;)
+				nb[nnb++] = phase + (size_t)l2 * lstep + (size_t)c0 * jstep;
+			nfirst = nnb;
+			for (l2 = line + 1u; l2 <= hi; l2++)
+				nb[nnb++] = phase + (size_t)l2 * lstep + (size_t)c0 * jstep;
+			k->order_votes(phase + (size_t)line * lstep + (size_t)c0 * jstep, nb, nnb, nfirst, jstep, 0, n,
+				       agree, disagree);
+			{
+				uint8_t *fl = flags + (size_t)line * lstep + (size_t)c0 * jstep;
+				uint8_t *cf = out->confidence ? out->confidence + (size_t)line * lstep + (size_t)c0 * jstep
+							      : NULL;
 
-				for (j = 0; j < n; j++)
-					ref[j] = own[j * jstep];
-				for (d = 1; d <= hi_d; d++) {
-					const uint32_t *nb = own + (side ? (ptrdiff_t)(d * lstep) : -(ptrdiff_t)(d * lstep));
+				for (j = 0; j < n; j++) {
+					uint8_t f = fl[j * jstep];
 
-					if (jstep == 1) { /* the default orientation: contiguous, vectorised */
-						for (j = 0; j < n; j++)
-							step_one(nb[j], &ref[j], &agree[j], &disagree[j]);
-						continue;
+					if ((f & FRINGE_PX_VALID) && (disagree[j] > agree[j] || agree[j] < AGREE_MIN)) {
+						f = (uint8_t)((f & ~FRINGE_PX_VALID) | FRINGE_PX_ORDER_2D);
+						fl[j * jstep] = f;
+						dropped++;
 					}
-					for (j = 0; j < n; j++)
-						step_one(nb[j * jstep], &ref[j], &agree[j], &disagree[j]);
+					if (cf)
+						cf[j * jstep] = (f & FRINGE_PX_VALID) ? share[agree[j]] : 0u;
 				}
-			}
-			for (j = 0; j < n; j++) {
-				uint8_t *f = flags + (size_t)line * lstep + (size_t)(c0 + j) * jstep;
-
-				if ((*f & FRINGE_PX_VALID) && (disagree[j] > agree[j] || agree[j] < AGREE_MIN)) {
-					*f = (uint8_t)((*f & ~FRINGE_PX_VALID) | FRINGE_PX_ORDER_2D);
-					dropped++;
-				}
-				if (out->confidence)
-					out->confidence[(size_t)line * lstep + (size_t)(c0 + j) * jstep] =
-						(*f & FRINGE_PX_VALID) ? share_u8(agree[j], 2u * R) : 0u;
 			}
 		}
 		if (out->confidence)
