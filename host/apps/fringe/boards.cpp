@@ -21,7 +21,7 @@ const char *board_options_help()
 	       "  --config FILE            rpi: the board file (default $FRINGE_RPI_CONFIG or /etc/fringe/rpi.conf)\n";
 }
 
-Status open_board(const Args &a, Board &out)
+Status open_board(const Args &a, Board &out, const std::string &scene_file, uint64_t seed_offset)
 {
 	out = Board{};
 	out.name = a.str("board", "sim");
@@ -35,7 +35,7 @@ Status open_board(const Args &a, Board &out)
 		return {Error::Usage, "--board " + out.name + ": unknown board (sim or rpi)"};
 	if (a.has("config"))
 		return {Error::Usage, "--config is for --board rpi"};
-	out.source = a.str("scene", "platform/sim/scenes/cuboid_beam.yaml");
+	out.source = !scene_file.empty() ? scene_file : a.str("scene", "platform/sim/scenes/cuboid_beam.yaml");
 	long seed;
 	Status s = a.integer("seed", 1, 0, 1L << 62, seed);
 	if (!s)
@@ -44,7 +44,7 @@ Status open_board(const Args &a, Board &out)
 	if (!(s = sim::load_scene(out.source, *scene)))
 		return s.context("board sim");
 	sim::SimOptions opt;
-	opt.seed = uint64_t(seed);
+	opt.seed = uint64_t(seed) + seed_offset;
 	if (a.has("faults")) {
 		sim::FaultConfig f;
 		if (!(s = sim::load_faults(a.str("faults"), f)))

@@ -31,7 +31,9 @@ const std::vector<std::string> &board_option_keys();
 const char *board_options_help();
 
 // --board sim|rpi, --scene FILE (sim), --seed N (sim), --faults FILE (sim),
-// --config FILE (rpi). Error::Usage for an unknown board.
-Status open_board(const Args &a, Board &out);
+// --config FILE (rpi). Error::Usage for an unknown board. On sim, a
+// non-empty scene replaces --scene and seed_offset is added to --seed (one
+// head per scene of a sequence, e.g. calibrate-camera's board poses).
+Status open_board(const Args &a, Board &out, const std::string &scene = "", uint64_t seed_offset = 0);
 
 } // namespace fringe::cli

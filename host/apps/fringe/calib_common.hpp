@@ -1,7 +1,10 @@
-// Pieces shared by `fringe calibrate` and `fringe compensate`: the pattern
-// they use, number formatting, PNG output, and (until the --board plumbing
-// exists) the simulated head as a calib::Capture.
+// Pieces shared by `fringe calibrate`, `calibrate-camera` and `compensate`:
+// the pattern they use, number formatting, PNG output, the simulated head as
+// a calib::Capture, and the wait for the user's Enter between captures.
 #pragma once
+
+#include <poll.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -87,6 +90,24 @@ inline calib::Capture sim_capture(std::shared_ptr<const sim::Scene> scene, uint6
 	return [scene, counter](const RgbImage &pattern, cv::Mat &frame) -> Status {
 		return sim::render(*scene, pattern, (*counter)++, frame, nullptr);
 	};
+}
+
+// Prints prompt; with seconds > 0 waits for Enter on stdin, at most seconds
+// (Error::Timeout), Error::Usage when stdin is closed.
+inline Status wait_enter(const Args &a, double seconds, const std::string &prompt)
+{
+	info(a, prompt);
+	if (seconds <= 0)
+		return Status::ok();
+	info(a, "  press Enter when it is in place");
+	pollfd p{STDIN_FILENO, POLLIN, 0};
+	int r = poll(&p, 1, static_cast<int>(seconds * 1000));
+	if (r <= 0)
+		return {Error::Timeout, "no answer within " + fmt(seconds, 0) + " s"};
+	char buf[256];
+	if (read(STDIN_FILENO, buf, sizeof buf) <= 0)
+		return {Error::Usage, "stdin closed"};
+	return Status::ok();
 }
 
 } // namespace fringe::cli

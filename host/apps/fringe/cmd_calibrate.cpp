@@ -1,8 +1,5 @@
 // fringe calibrate: the guided calibration (reference plane, optional
 // compensation, targets of known height, model fit) into one calibration file.
-#include <poll.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -327,22 +324,6 @@ cv::Mat projector_picture(const calib::Calibration &cal, const std::vector<calib
 		      cal.projector.coding_axis ? "row" : "column", cal.projector.views, cal.projector.rms_px);
 	cv::putText(img, t, cv::Point(10, 30), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 2);
 	return img;
-}
-
-Status wait_enter(const Args &a, double seconds, const std::string &prompt)
-{
-	info(a, prompt);
-	if (seconds <= 0)
-		return Status::ok();
-	info(a, "  press Enter when it is in place");
-	pollfd p{STDIN_FILENO, POLLIN, 0};
-	int r = poll(&p, 1, static_cast<int>(seconds * 1000));
-	if (r <= 0)
-		return {Error::Timeout, "no answer within " + fmt(seconds, 0) + " s"};
-	char buf[256];
-	if (read(STDIN_FILENO, buf, sizeof buf) <= 0)
-		return {Error::Usage, "stdin closed"};
-	return Status::ok();
 }
 
 // --convert OLD --out NEW: the same calibration in NEW's form.

@@ -172,6 +172,25 @@ Status enough_views(size_t n, const CameraCalibOptions &opt)
 		    " are needed (tilted in different directions)");
 }
 
+std::vector<std::string> uncovered_regions(const std::vector<BoardView> &views, cv::Size size,
+					   const CameraCalibOptions &opt)
+{
+	const int nc = opt.coverage_cells;
+	std::vector<int> cells(static_cast<size_t>(nc * nc), 0);
+	for (const auto &v : views)
+		for (const auto &c : v.corners) {
+			int cx = std::clamp(static_cast<int>(c.x * nc / size.width), 0, nc - 1);
+			int cy = std::clamp(static_cast<int>(c.y * nc / size.height), 0, nc - 1);
+			cells[static_cast<size_t>(cy * nc + cx)]++;
+		}
+	std::vector<std::string> out;
+	for (int cy = 0; cy < nc; cy++)
+		for (int cx = 0; cx < nc; cx++)
+			if (cells[static_cast<size_t>(cy * nc + cx)] < opt.coverage_min_corners)
+				out.push_back(region_name(cx, cy, nc));
+	return out;
+}
+
 Status calibrate_camera(const std::vector<BoardView> &views, const BoardView &plane_view, cv::Size size,
 			const CameraCalibOptions &opt, CameraModel &cam, CameraCalibReport &rep)
 {
@@ -232,19 +251,7 @@ Status calibrate_camera(const std::vector<BoardView> &views, const BoardView &pl
 	const double *k = K.ptr<double>(), *d = dist.ptr<double>();
 	if (!std::isfinite(rep.rms_px) || !(k[0] > 0 && k[4] > 0) || dist.total() < 5)
 		return fail("the fit failed (RMS " + num(rep.rms_px, 3) + " px)");
-	// Coverage: corners per region of the image.
-	const int nc = opt.coverage_cells;
-	std::vector<int> cells(static_cast<size_t>(nc * nc), 0);
-	for (const auto &v : views)
-		for (const auto &c : v.corners) {
-			int cx = std::clamp(static_cast<int>(c.x * nc / size.width), 0, nc - 1);
-			int cy = std::clamp(static_cast<int>(c.y * nc / size.height), 0, nc - 1);
-			cells[static_cast<size_t>(cy * nc + cx)]++;
-		}
-	for (int cy = 0; cy < nc; cy++)
-		for (int cx = 0; cx < nc; cx++)
-			if (cells[static_cast<size_t>(cy * nc + cx)] < opt.coverage_min_corners)
-				rep.uncovered.push_back(region_name(cx, cy, nc));
+	rep.uncovered = uncovered_regions(views, size, opt);
 
 	// The plane pose from the board lying on the plane.
 	cv::Mat rvec, tvec;

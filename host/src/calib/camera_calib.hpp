@@ -67,6 +67,11 @@ void board_pose(const cv::Mat &rvec, const cv::Mat &tvec, Eigen::Matrix3d &R, Ei
 // Error::Calibration unless n views reach opt.min_views.
 Status enough_views(size_t n, const CameraCalibOptions &opt);
 
+// The image in opt.coverage_cells x coverage_cells regions: those holding
+// fewer than opt.coverage_min_corners corners of the views ("top left", ...).
+std::vector<std::string> uncovered_regions(const std::vector<BoardView> &views, cv::Size size,
+					   const CameraCalibOptions &opt);
+
 // Intrinsics and distortion from the views (each from find_board; k1, k2
 // always, p1, p2 and k3 where they lower the RMS by 5 %), then
 // the plane pose from plane_view. Fills cam (width, height, fx .. k3, R, C)
