@@ -75,6 +75,6 @@ grep -q "error: pose 1 of 5 (centre): the board was not found in 2 attempts" "$w
 	bad "no board: the final message does not name the pose"
 ls "$work" | grep -q '\.tmp' && bad "a temporary file was left"
 
-say "$(printf '%.1f' "$(echo "$(date +%s.%N) - $t0" | bc)") s"
+say "$($py -c 'import sys; print("%.1f" % (float(sys.argv[2]) - float(sys.argv[1])))' "$t0" "$(date +%s.%N)") s"
 [ $fail = 0 ] && say "ok"
 exit $fail
