@@ -495,7 +495,7 @@ static void outs_alloc(struct outs *a, size_t n)
 	a->o.norm_q15 = malloc(2 * n);
 	a->o.wrapped_turn16 = malloc(2 * n);
 	a->o.order = malloc(2 * n);
-	a->o.confidence = malloc(n);
+	a->o.confidence = calloc(n, 1); /* not written in grey mode: zero, so paths compare */
 	a->o.stats = &a->st;
 	ck_assert_ptr_nonnull(a->o.order);
 }

@@ -144,7 +144,7 @@ struct fringe_decode_out {
 	uint8_t *confidence;       /* written by fringe_decode_check_orders(): what a valid pixel's order
 				      rests on, 1 (little) .. 255, the weakest of its neighbours'
 				      agreement, its modulation and its stretch of line (src/consistency.c);
-				      0 where not valid */
+				      0 where not valid; colour mode only: not written in grey mode */
 	uint8_t *surface_rgb;      /* 3 bytes (R, G, B) per pixel: the surface colour estimate of the
 				      colour stage (fringe/colour.h), DN under white light of the
 				      pattern's peak; colour mode only, with the stage on or off
