@@ -17,21 +17,9 @@
 # comment beside each); tighten them here when the decoder improves. The
 # issue's targets (mean-abs <= 0.1 mm, RMS <= 0.2 mm, coverage >= 95 %, gross
 # <= 0.5 %) are printed beside the measurement for the record.
-set -euo pipefail
-fringe=${FRINGE:?set FRINGE to the fringe binary}
-build=${BUILD:?set BUILD to the build folder}
-root=$(cd "$(dirname "$0")/../.." && pwd)
-cd "$root"
-py=/usr/bin/python3
+. "$(dirname "$0")/../common/e2e_prologue.sh"
 S=platform/sim/scenes
 if [ "${ACCURACY_FULL:-0}" = 1 ]; then scale=1; SS=$S; else scale=0.5; SS=$S/half; fi
-work=$build/e2e/accuracy
-rm -rf "$work"
-mkdir -p "$work"
-fail=0
-t0=$(date +%s.%N)
-say() { printf 'accuracy: %s\n' "$*"; }
-bad() { printf 'accuracy: FAIL: %s\n' "$*"; fail=1; }
 
 # --- bounds (one place) -----------------------------------------------------
 # scene        mean_abs_mm  rms_mm  coverage  gross_rate   measured at half size (seed 1):
@@ -181,7 +169,6 @@ PYEOF2
 		bad "compensation made cuboid_beam worse"
 fi
 
-t1=$(date +%s.%N)
-say "$(awk -v a="$t0" -v b="$t1" 'BEGIN{printf "%.1f", b - a}') s"
+say "$(elapsed) s"
 if [ $fail = 0 ]; then say "all checks passed"; else say "FAILED"; fi
 exit $fail

@@ -11,20 +11,8 @@
 # only that case runs (two renders; the full run renders six frames, ~15 s).
 #
 #   FRINGE=build/x86_64/bin/fringe BUILD=build/x86_64 bash tests/e2e/camera_guided.sh
-set -euo pipefail
-fringe=${FRINGE:?set FRINGE to the fringe binary}
-build=${BUILD:?set BUILD to the build folder}
-root=$(cd "$(dirname "$0")/../.." && pwd)
-cd "$root"
-py=/usr/bin/python3
+. "$(dirname "$0")/../common/e2e_prologue.sh"
 S=platform/sim/scenes/camera
-work=$build/e2e/camera_guided
-rm -rf "$work"
-mkdir -p "$work"
-fail=0
-t0=$(date +%s.%N)
-say() { printf 'camera_guided: %s\n' "$*"; }
-bad() { printf 'camera_guided: FAIL: %s\n' "$*"; fail=1; }
 jget() { $py -c 'import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2], {}, d))' "$1" "$2"; }
 
 if [ -z "${SANITIZE:-}" ]; then
@@ -75,6 +63,6 @@ grep -q "error: pose 1 of 5 (centre): the board was not found in 2 attempts" "$w
 	bad "no board: the final message does not name the pose"
 ls "$work" | grep -q '\.tmp' && bad "a temporary file was left"
 
-say "$($py -c 'import sys; print("%.1f" % (float(sys.argv[2]) - float(sys.argv[1])))' "$t0" "$(date +%s.%N)") s"
+say "$(elapsed) s"
 [ $fail = 0 ] && say "ok"
 exit $fail

@@ -12,20 +12,8 @@
 # or temporary file.
 #
 #   FRINGE=build/x86_64/bin/fringe BUILD=build/x86_64 bash tests/e2e/outputs.sh
-set -euo pipefail
-fringe=${FRINGE:?set FRINGE to the fringe binary}
-build=${BUILD:?set BUILD to the build folder}
-root=$(cd "$(dirname "$0")/../.." && pwd)
-cd "$root"
-py=/usr/bin/python3
+. "$(dirname "$0")/../common/e2e_prologue.sh"
 S=platform/sim/scenes
-work=$build/e2e/outputs
-rm -rf "$work"
-mkdir -p "$work"
-fail=0
-t0=$(date +%s.%N)
-say() { printf 'outputs: %s\n' "$*"; }
-bad() { printf 'outputs: FAIL: %s\n' "$*"; fail=1; }
 
 say "calibrate at camera scale 0.5, scan the fan blade with --outputs all and three profiles"
 "$fringe" pattern --quiet --out "$work/pattern"
@@ -104,7 +92,6 @@ touch "$work/a-file"
 expect 10 "an output folder that is a file" "$fringe" decode --calib "$work/calib.yaml" --out "$work/a-file/sub" \
 	"$work/frame/frame.png"
 
-t1=$(date +%s.%N)
-say "$(awk -v a="$t0" -v b="$t1" 'BEGIN{printf "%.1f", b - a}') s"
+say "$(elapsed) s"
 if [ $fail = 0 ]; then say "all checks passed"; else say "FAILED"; fi
 exit $fail
