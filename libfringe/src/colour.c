@@ -243,8 +243,9 @@ static uint32_t block_rmax(const struct fringe_colour_stage *cs, const uint8_t *
  * sides (light_beside) and, when rel_u8 is not 0, below rel_u8 / 256 of
  * the two sides' mean (a dip: shading that falls along the line makes a
  * fringe darker than the one on its bright side, not than both sides'
- * mean), is a fringe of the channels that reach half its V there (hc). dl, dr (3 nb each): each block's distance in blocks to the
- * nearest faint fringe of c before and after it; e: nb of scratch.
+ * mean), is a fringe of the channels that reach half its V there (hc).
+ * dl, dr (3 nb each): each block's distance in blocks to the nearest faint
+ * fringe of c before and after it; e: nb of scratch.
  * Returns false when there is none. */
 static bool mark_faint(const struct fringe_colour_stage *cs, const uint8_t *vh, const uint8_t *hc, const uint8_t *t,
 		       uint32_t rel_u8, uint32_t nb, uint8_t *e, uint8_t *dl, uint8_t *dr)

@@ -263,14 +263,15 @@ void Calibration::build_rays(bool exact)
 	constexpr uint32_t kCell = 16;
 	const double reach = std::max(std::abs(volume_mm[0] - camera.C.z()), std::abs(volume_mm[1] - camera.C.z()));
 	const double tol = kRayToleranceMm / std::max(reach, 1.0);
-	auto ray = [this](double u, double v, double &x, double &y) { // false where it misses the plane
-		const Eigen::Vector3d d = camera.ray(u, v);
+	// The ray d's (d_x / d_z, d_y / d_z); false where it misses the plane.
+	auto to_plane = [this](const Eigen::Vector3d &d, double &x, double &y) {
 		if (!(std::abs(d.z()) > 1e-9 && d.z() * (0.0 - camera.C.z()) > 0))
 			return false;
 		x = d.x() / d.z();
 		y = d.y() / d.z();
 		return true;
 	};
+	auto ray = [&](double u, double v, double &x, double &y) { return to_plane(camera.ray(u, v), x, y); };
 	auto exact_rows = [&](uint32_t u0, uint32_t u1, uint32_t v0, uint32_t v1) {
 		constexpr int L = CameraModel::kRayLanes;
 		double u[L];
@@ -283,9 +284,10 @@ void Calibration::build_rays(bool exact)
 				camera.rays(u, double(v), n, d);
 				for (int l = 0; l < n; l++) {
 					const size_t i = size_t(v) * width + x0 + l;
-					if (std::abs(d[l].z()) > 1e-9 && d[l].z() * (0.0 - camera.C.z()) > 0) { // reaches the plane
-						ray_xy[2 * i] = static_cast<float>(d[l].x() / d[l].z());
-						ray_xy[2 * i + 1] = static_cast<float>(d[l].y() / d[l].z());
+					double x, y;
+					if (to_plane(d[l], x, y)) {
+						ray_xy[2 * i] = static_cast<float>(x);
+						ray_xy[2 * i + 1] = static_cast<float>(y);
 					}
 				}
 			}

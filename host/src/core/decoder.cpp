@@ -101,7 +101,7 @@ Status Decoder::decode(const fringe_image &img, DecodeResult &out, bool stages, 
 		o.wrapped_turn16 = reinterpret_cast<uint16_t *>(out.wrapped.data);
 		o.order = reinterpret_cast<uint16_t *>(out.order.data);
 	}
-	if (dec_->colour.ready && surface_colour) {
+	if (gives_surface()) {
 		out.surface.create(h, w, CV_8UC3);
 		o.surface_rgb = out.surface.data;
 	} else {

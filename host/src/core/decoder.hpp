@@ -58,6 +58,8 @@ public:
 	// The surface colour plane (colour mode, stage on or off): off for a
 	// caller that needs no colour.
 	bool surface_colour = true;
+	// Whether decode() fills DecodeResult::surface (colour mode and surface_colour).
+	bool gives_surface() const { return dec_->colour.ready && surface_colour; }
 	unsigned threads() const { return threads_; }
 
 private:

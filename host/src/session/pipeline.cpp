@@ -40,8 +40,7 @@ Status process_frame(const calib::Calibration &cal, const Decoder &dec, const fr
 	// only without it: along rows in the bands, along columns (horizontal
 	// fringes) it needs whole columns, so after the bands.
 	const double period = opt.colour_opt.period_px > 0 ? opt.colour_opt.period_px : cal.period_q16 / 65536.0;
-	const bool colour = opt.colour && !(dec.state().colour.ready && dec.surface_colour) && period >= 2 &&
-			    period < 4096;
+	const bool colour = opt.colour && !dec.gives_surface() && period >= 2 && period < 4096;
 	const bool colour_rows = dec.state().cfg.orientation != FRINGE_HORIZONTAL;
 	if (colour)
 		r.colour.create(int(frame.height), int(frame.width), CV_8UC3);
